@@ -1,0 +1,1 @@
+"""Analytic baseline controllers: runs, metrics, tables and plots."""

@@ -1,0 +1,48 @@
+"""Input checks shared by the math modules.
+
+Every public function validates what it is given and raises a :class:`ValueError`
+subclass whose message says what was wrong and what would be right. The helpers here
+keep those messages uniform across modules.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["ShapeError", "as_array", "as_finite_array", "check_finite"]
+
+
+class ShapeError(ValueError):
+    """An array argument has the wrong shape."""
+
+
+def as_array(value, shape: Sequence[int | None], name: str) -> np.ndarray:
+    """Return ``value`` as a float64 array of ``shape``; ``None`` in ``shape`` matches any size.
+
+    Raises:
+        ShapeError: ``"{name} must have shape (3, 3), got (3,)"``.
+    """
+    array = np.asarray(value, dtype=float)
+    expected = tuple(shape)
+    if array.ndim != len(expected) or any(
+        want is not None and got != want for got, want in zip(array.shape, expected, strict=True)
+    ):
+        shown = "(" + ", ".join("n" if s is None else str(s) for s in expected) + ")"
+        if len(expected) == 1:
+            shown = shown[:-1] + ",)"
+        raise ShapeError(f"{name} must have shape {shown}, got {array.shape}")
+    return array
+
+
+def check_finite(array: np.ndarray, name: str) -> np.ndarray:
+    """Raise ``ValueError`` when ``array`` holds NaN or inf; return it unchanged otherwise."""
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite, got NaN or inf")
+    return array
+
+
+def as_finite_array(value, shape: Sequence[int | None], name: str) -> np.ndarray:
+    """:func:`as_array` followed by :func:`check_finite`."""
+    return check_finite(as_array(value, shape, name), name)
