@@ -25,7 +25,9 @@ __all__ = [
     "skew",
     "small_displacement",
     "so3_exp",
+    "so3_exp_many",
     "so3_log",
+    "so3_log_many",
     "twist_transform",
     "vee",
     "wrench_transform",
@@ -142,6 +144,49 @@ def so3_log(rotation) -> np.ndarray:
         axis = -axis
     axis /= np.linalg.norm(axis)
     return theta * axis
+
+
+def so3_exp_many(rotation_vectors) -> np.ndarray:
+    """Vectorised :func:`so3_exp`: (n, 3) rotation vectors [rad] to (n, 3, 3) rotations.
+
+    For hot paths: the inputs are only shape-checked, not checked for finiteness.
+    """
+    phi = np.asarray(rotation_vectors, dtype=float)
+    if phi.ndim != 2 or phi.shape[1] != 3:
+        raise ShapeError(f"rotation_vectors must have shape (n, 3), got {phi.shape}")
+    theta_sq = np.einsum("ni,ni->n", phi, phi)
+    theta = np.sqrt(theta_sq)
+    small = theta < _SMALL_ANGLE
+    safe = np.where(small, 1.0, theta)
+    a = np.where(small, 1.0 - theta_sq / 6.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5 - theta_sq / 24.0, (1.0 - np.cos(safe)) / (safe * safe))
+    k = np.zeros((phi.shape[0], 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -phi[:, 2], phi[:, 1], -phi[:, 0]
+    k[:, 1, 0], k[:, 2, 0], k[:, 2, 1] = phi[:, 2], -phi[:, 1], phi[:, 0]
+    return np.eye(3) + a[:, None, None] * k + b[:, None, None] * (k @ k)
+
+
+def so3_log_many(rotations) -> np.ndarray:
+    """Vectorised :func:`so3_log`: (n, 3, 3) rotations to (n, 3) rotation vectors [rad].
+
+    Same branches and limits as :func:`so3_log`. For hot paths: the inputs are only
+    shape-checked, not checked to be rotations.
+    """
+    r = np.asarray(rotations, dtype=float)
+    if r.ndim != 3 or r.shape[1:] != (3, 3):
+        raise ShapeError(f"rotations must have shape (n, 3, 3), got {r.shape}")
+    t = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], 1)
+    norm_t = np.linalg.norm(t, axis=1)
+    trace_minus_one = np.trace(r, axis1=1, axis2=2) - 1.0
+    theta = np.arctan2(norm_t, trace_minus_one)
+    small = theta < _SMALL_ANGLE
+    regular = ~small & (theta < np.pi - _NEAR_PI)
+    result = np.empty_like(t)
+    result[small] = t[small] * (0.5 + theta[small, None] ** 2 / 12.0)
+    result[regular] = theta[regular, None] * t[regular] / norm_t[regular, None]
+    for i in np.flatnonzero(~small & ~regular):  # rare: within 1e-3 rad of π
+        result[i] = so3_log(r[i])
+    return result
 
 
 def small_displacement(position, rotation, position_new, rotation_new) -> np.ndarray:

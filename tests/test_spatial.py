@@ -13,7 +13,9 @@ from coop_envs.spatial import (
     skew,
     small_displacement,
     so3_exp,
+    so3_exp_many,
     so3_log,
+    so3_log_many,
     twist_transform,
     vee,
     wrench_transform,
@@ -181,3 +183,26 @@ def test_wrenches_to_point_matches_per_wrench_transform():
         wrenches_to_point(rotations, offsets[:4], wrenches)
     with pytest.raises(ShapeError, match=r"rotations must have shape \(p, 3, 3\), got \(3, 3\)"):
         wrenches_to_point(rotations[0], offsets, wrenches)
+
+
+def test_batched_exp_and_log_match_the_single_versions():
+    rng = np.random.default_rng(4)
+    axes = rng.normal(size=(40, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angles = np.concatenate(
+        [
+            [0.0, 1e-9, 5e-5, 2e-4],
+            rng.uniform(0, np.pi, 32),
+            np.pi - np.array([1e-9, 1e-5, 5e-4, 2e-3]),
+        ]
+    )
+    phis = axes * angles[:, None]
+    rotations = so3_exp_many(phis)
+    for phi, rotation in zip(phis, rotations, strict=True):
+        np.testing.assert_allclose(rotation, so3_exp(phi), atol=1e-14)
+    logs = so3_log_many(rotations)
+    for log, rotation in zip(logs, rotations, strict=True):
+        np.testing.assert_allclose(log, so3_log(rotation), atol=1e-12)
+    np.testing.assert_allclose(logs, phis, atol=1e-8)
+    with pytest.raises(ShapeError, match=r"rotations must have shape \(n, 3, 3\), got \(3, 3\)"):
+        so3_log_many(np.eye(3))
