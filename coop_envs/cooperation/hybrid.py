@@ -23,9 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from coop_envs._validation import ShapeError, as_array, as_finite_array
+from coop_envs._validation import ShapeError, as_finite_array
 from coop_envs.cooperation.internal_basis import InternalWrenchBasis
-from coop_envs.spatial import pose_error, so3_exp, so3_log
+from coop_envs.spatial import pose_error, so3_exp_many, so3_log_many
 
 __all__ = [
     "HybridPositionForceLaw",
@@ -99,10 +99,10 @@ def relative_poses(
     rotations = as_finite_array(tip_rotations, (p, 3, 3), "tip_rotations")
     reference = as_finite_array(reference_rotation, (3, 3), "reference_rotation")
     v = basis.V.reshape(p, 6, p - 1, 6)
-    deviations = np.stack([so3_log(rot @ reference.T) for rot in rotations])  # (p, 3)
+    deviations = so3_log_many(rotations @ reference.T)  # (p, 3)
     r_rel = np.einsum("jalb,ja->lb", v[:, :3, :, :3], positions)
     phi_rel = np.einsum("jalb,ja->lb", v[:, 3:, :, 3:], deviations)
-    return r_rel, np.stack([so3_exp(phi) for phi in phi_rel])
+    return r_rel, so3_exp_many(phi_rel)
 
 
 def relative_pose_errors(
@@ -119,10 +119,12 @@ def relative_pose_errors(
     """
     r = as_finite_array(positions, (None, 3), "positions")
     m = r.shape[0]
-    rot = as_array(rotations, (m, 3, 3), "rotations")
-    r_des = as_array(positions_desired, (m, 3), "positions_desired")
-    rot_des = as_array(rotations_desired, (m, 3, 3), "rotations_desired")
-    errors = np.stack([pose_error(r[k], rot[k], r_des[k], rot_des[k]) for k in range(m)])
+    rot = as_finite_array(rotations, (m, 3, 3), "rotations")
+    r_des = as_finite_array(positions_desired, (m, 3), "positions_desired")
+    rot_des = as_finite_array(rotations_desired, (m, 3, 3), "rotations_desired")
+    errors = np.concatenate(
+        [r_des - r, so3_log_many(np.einsum("kba,kbc->kac", rot, rot_des))], axis=1
+    )  # (m, 6), the rows of (6.84), as spatial.pose_error computes them
     if world_frame:
         errors[:, 3:] = np.einsum("kab,kb->ka", rot, errors[:, 3:])
     return errors.reshape(-1)
