@@ -1,0 +1,21 @@
+"""The ``coop-envs report`` job: every case study agrees, and the CLI writes its JSON."""
+
+import json
+
+from coop_envs.case_studies import compute_case_studies
+from coop_envs.cli import main
+
+
+def test_every_case_study_agrees_with_the_chapter():
+    studies = compute_case_studies()
+    assert len(studies) == 8
+    assert [s.title for s in studies if not s.agrees] == []
+
+
+def test_report_command_writes_json(tmp_path, capsys):
+    path = tmp_path / "report.json"
+    assert main(["report", "--json", str(path)]) == 0
+    assert "8 of 8 case studies agree with the chapter" in capsys.readouterr().out
+    records = json.loads(path.read_text(encoding="utf-8"))
+    assert {r["section"] for r in records} >= {"§6.2.4, (6.17)–(6.20)", "§6.3.4, (6.48)–(6.49)"}
+    assert all(r["agrees"] for r in records)
