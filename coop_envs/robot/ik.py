@@ -1,0 +1,693 @@
+"""Whole-body inverse kinematics of a humanoid with the stacked Jacobian of (6.89), §6.4.2.
+
+Each control step the walking pattern generator gives the CoM and the swing-foot references, the
+cooperative controller the hand references (6.87); this module turns them into joint targets::
+
+    q_des = q ⊕ ^{F_st}J⁺ ^{F_st}δX^ref                                       (6.89)
+
+with the stacked task errors and Jacobian, all relative to the stance-foot frame {F_st}::
+
+    δX = [δX_C; δX_Fsw; δX_Hl; δX_Hr]              # (24,)
+    δX_• = [^{F_st}r_•^des − ^{F_st}r_•; (ln ^{F_st}R_•ᵀ ^{F_st}R_•^des)^∨]
+
+δX_C holds the CoM position and the orientation of the waist ("rotation of the CoM" in the
+chapter). The error convention is that of :func:`coop_envs.spatial.pose_error`: the position part
+in {F_st}, the orientation part in the current frame of the task body.
+
+Jacobian. The returned stacked Jacobian is ``J = −∂δX/∂q`` exactly, so that
+``δX(q ⊕ δq) = δX(q) − J δq + O(δq²)`` and (6.89) is a Gauss–Newton step. Its rows are, for a task
+point r with body rotation R and the stance foot (p_st, R_st), from LOCAL_WORLD_ALIGNED frame
+Jacobians ``[J_v; J_ω]`` and the CoM Jacobian::
+
+    J_pos = R_stᵀ (J_v − J_v,st + [d×] J_ω,st),    d = r − p_st              # (3, nv)
+    J_rot = Jlog(E) Eᵀ Rᵀ (J_ω − J_ω,st),          E = ^{F_st}Rᵀ ^{F_st}R^des # (3, nv)
+
+``Jlog(E)`` (the inverse right Jacobian of SO(3)) is the identity at zero error; with it the step
+is exact to first order for any error. A hand held relative to the waist (below) has the same rows
+with the waist frame in place of {F_st}. Because everything is relative to {F_st}, a rigid motion of
+the whole robot leaves the errors unchanged: the six free-flyer columns of J are zero, and the
+unknowns of the least-squares problem are the actuated joints only. The free flyer is then found
+exactly, not linearised, from the hard constraint that the stance foot does not move: after the
+joint update the base is moved rigidly so that {F_st} is back at its pose of the call's input.
+
+Supports. The stance foot alternates between calls (``IKTargets.stance``). Without a swing-foot
+target the robot is in double support: the other foot is held at its pose relative to {F_st} in
+the input configuration (its error is zero there). A hand without a target is held at its pose
+relative to the waist in the input configuration, so that a robot walking free keeps its arms.
+
+Solver. Damped least squares with joint limits, a strictly convex box-constrained QP::
+
+    min_δq  ½‖W (J δq − δX)‖² + ½λ²‖δq‖² + ½w_p²‖N (δq − (q_nom ⊖ q))‖²
+    s.t.    q_min − q ≤ δq ≤ q_max − q                                 (actuated joints only)
+
+solved exactly by a primal active-set method (the free-joint Newton solve is clamped at the first
+bound it would cross; a bound whose multiplier has the wrong sign is released). N = I − J⁺J is the
+projector on the null space of the tasks, so the posture regulariser toward ``q_nom`` (to keep the
+knees bent, for instance) does not bias the fixed point of the tasks: at a fixed point δq = 0 the
+task gradient (in the range of Jᵀ) and the posture gradient (in the null space) vanish
+separately. The damping λ vanishes at the fixed point as well, so iterating (:meth:`solve`)
+converges to the targets when they are reachable and to a constrained local minimum of
+``‖W δX‖`` (a KKT point of the limits) when they are not. :meth:`step` performs a fixed number of
+warm-started iterations per control step (two in the feasibility study of DESIGN.md).
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dposv as _dposv
+
+from coop_envs._validation import as_array, as_finite_array
+from coop_envs.spatial import check_rotation
+
+__all__ = [
+    "TASK_ROWS",
+    "FrameNotFoundError",
+    "IKResult",
+    "IKTargets",
+    "IKWeights",
+    "Pose",
+    "UnsupportedModelError",
+    "WholeBodyIK",
+]
+
+# Rows of the stacked error and Jacobian of (6.89): δX_C (CoM position, waist orientation), δX_Fsw,
+# δX_Hl, δX_Hr; each 6D block is [position; orientation].
+TASK_ROWS: dict[str, slice] = {
+    "com": slice(0, 3),
+    "waist": slice(3, 6),
+    "swing_foot": slice(6, 12),
+    "left_hand": slice(12, 18),
+    "right_hand": slice(18, 24),
+}
+_N_ROWS = 24
+# Free-flyer DoFs, the first joint's share of q and v.
+_NQ_ROOT, _NV_ROOT = 7, 6
+# Bounds at or beyond this magnitude are read as "no limit" (Pinocchio fills unlimited joints with
+# ±max double).
+_NO_LIMIT = 1e300
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+# [d×] = (d @ _SKEW_GENERATORS).reshape(3, 3): the generators of so(3), flattened row-major.
+_SKEW_GENERATORS = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0],
+        [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ]
+)
+# Tolerance of the unit-norm check of the free-flyer quaternion.
+_QUATERNION_TOLERANCE = 1e-6
+# Step below which [rad or m, max over joints] :meth:`WholeBodyIK.solve` reports that it stalled.
+_STALL_STEP = 1e-12
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    """A read-only copy, so that a frozen dataclass does not alias the caller's array."""
+    array = array.copy()
+    array.setflags(write=False)
+    return array
+
+
+class FrameNotFoundError(ValueError):
+    """A frame name given to :class:`WholeBodyIK` is not a frame of the model."""
+
+
+class UnsupportedModelError(ValueError):
+    """The Pinocchio model does not have the structure the whole-body IK needs."""
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A target pose: position [m] (3,) and rotation (3, 3) of a frame, in the frame of
+    :attr:`IKTargets.frame`."""
+
+    position: np.ndarray
+    rotation: np.ndarray
+
+    def __post_init__(self) -> None:
+        position = as_finite_array(self.position, (3,), "position")
+        object.__setattr__(self, "position", _frozen(position))
+        object.__setattr__(self, "rotation", _frozen(check_rotation(self.rotation, "rotation")))
+
+    @classmethod
+    def from_se3(cls, placement: pin.SE3) -> Pose:
+        """The pose of a ``pin.SE3`` placement."""
+        return cls(placement.translation, placement.rotation)
+
+
+@dataclass(frozen=True)
+class IKTargets:
+    """The references of one IK call, (6.89).
+
+    Attributes:
+        stance: ``"left"`` or ``"right"``, the stance foot {F_st} of this call.
+        com_position: ^{F_st}r_C^des, the CoM target [m] (3,).
+        waist_rotation: ^{F_st}R_C^des, the waist orientation target (3, 3).
+        swing_foot: the swing-foot sole target; ``None`` in double support, where the other foot
+            is held at its pose relative to {F_st} in the input configuration.
+        left_hand, right_hand: grasp-frame targets; ``None`` holds that hand at its pose relative
+            to the waist in the input configuration.
+        frame: ``"stance"`` when the targets are expressed in {F_st} as in (6.89), ``"world"`` when
+            in {W}; world targets are mapped to {F_st} with the stance-foot pose of the input
+            configuration, which the IK keeps fixed.
+    """
+
+    stance: str
+    com_position: np.ndarray
+    waist_rotation: np.ndarray
+    swing_foot: Pose | None = None
+    left_hand: Pose | None = None
+    right_hand: Pose | None = None
+    frame: str = "stance"
+
+    def __post_init__(self) -> None:
+        if self.stance not in ("left", "right"):
+            raise ValueError(f"stance must be 'left' or 'right', got {self.stance!r}")
+        if self.frame not in ("stance", "world"):
+            raise ValueError(f"frame must be 'stance' or 'world', got {self.frame!r}")
+        com = as_finite_array(self.com_position, (3,), "com_position")
+        object.__setattr__(self, "com_position", _frozen(com))
+        waist = check_rotation(self.waist_rotation, "waist_rotation")
+        object.__setattr__(self, "waist_rotation", _frozen(waist))
+        for name in ("swing_foot", "left_hand", "right_hand"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, Pose):
+                raise TypeError(f"{name} must be a Pose or None, got {type(value).__name__}")
+
+    @property
+    def double_support(self) -> bool:
+        """True without a swing-foot target: both feet are held."""
+        return self.swing_foot is None
+
+
+def _weight_rows(value, size: int, name: str) -> np.ndarray:
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        array = np.full(size, float(array))
+    array = as_array(array, (size,), name)
+    if not np.all(np.isfinite(array)) or np.any(array <= 0.0):
+        raise ValueError(f"{name} must be positive and finite, got {value!r}")
+    return array
+
+
+@dataclass(frozen=True)
+class IKWeights:
+    """Task weights W of (6.89), a scalar or one per row: [position; orientation] for 6D tasks.
+
+    The weights multiply errors in [m] and [rad]; the default weighs 1 m like 1 rad.
+
+    Attributes:
+        com: CoM position, (3,) or scalar.
+        waist: waist orientation, (3,) or scalar.
+        swing_foot: swing foot (or the held foot in double support), (6,) or scalar.
+        hand: each hand, (6,) or scalar.
+    """
+
+    com: float | np.ndarray = 1.0
+    waist: float | np.ndarray = 1.0
+    swing_foot: float | np.ndarray = 1.0
+    hand: float | np.ndarray = 1.0
+
+    def __post_init__(self) -> None:
+        for name, size in (("com", 3), ("waist", 3), ("swing_foot", 6), ("hand", 6)):
+            object.__setattr__(
+                self, name, _frozen(_weight_rows(getattr(self, name), size, f"weights.{name}"))
+            )
+
+    def rows(self) -> np.ndarray:
+        """The (24,) diagonal of W in the row layout of :data:`TASK_ROWS`."""
+        return np.concatenate([self.com, self.waist, self.swing_foot, self.hand, self.hand])
+
+
+class IKResult(NamedTuple):
+    """The outcome of an IK call.
+
+    Attributes:
+        q: the desired configuration q_des (nq,); its free flyer keeps the stance foot where it
+            was in the input configuration.
+        errors: the stacked task errors δX at ``q`` (24,), layout :data:`TASK_ROWS` [m, rad].
+        iterations: the number of least-squares updates made.
+        converged: ``max |errors| ≤ tolerance`` (always False from :meth:`WholeBodyIK.step`,
+            which has no tolerance).
+        saturated: (na,) mask of the actuated joints held at a limit by the last update.
+    """
+
+    q: np.ndarray
+    errors: np.ndarray
+    iterations: int
+    converged: bool
+    saturated: np.ndarray
+
+    @property
+    def max_error(self) -> float:
+        """``max |δX|`` over all rows [m or rad]."""
+        return float(np.abs(self.errors).max())
+
+
+def _solve_spd(matrix, vector):
+    """``matrix⁻¹ vector`` for a symmetric positive-definite matrix (LAPACK Cholesky)."""
+    _, solution, info = _dposv(matrix, vector)
+    if info != 0:
+        raise np.linalg.LinAlgError(
+            f"the damped least-squares matrix is not positive definite (LAPACK info {info})"
+        )
+    return solution
+
+
+def _null_space_projector(jacobian) -> np.ndarray:
+    """``N = I − J⁺J`` (n, n) of a (m, n) Jacobian, m ≤ n.
+
+    ``I − Jᵀ(JJᵀ)⁻¹J`` by Cholesky when J has full row rank (a fifth of the cost of an SVD); an
+    SVD with a rank threshold when it does not, or when the result fails ``‖J N‖ ≤ 1e-9 ‖J‖``.
+    """
+    n = jacobian.shape[1]
+    _, solved, info = _dposv(jacobian @ jacobian.T, jacobian)  # (JJᵀ)⁻¹J, (m, n)
+    if info == 0:
+        projector = np.eye(n) - jacobian.T @ solved
+        scale = max(1.0, float(np.abs(jacobian).max()))
+        if np.abs(jacobian @ projector).max() <= 1e-9 * scale:
+            return projector
+    _, singular, vt = np.linalg.svd(jacobian, full_matrices=True)
+    rank = int(np.sum(singular > 1e-10 * max(1.0, singular[0])))
+    null_basis = vt[rank:]  # (n − rank, n)
+    return null_basis.T @ null_basis
+
+
+def _box_qp(hessian, gradient, lower, upper, max_iterations):
+    """Minimise ``½xᵀHx − gᵀx`` subject to ``lower ≤ x ≤ upper`` (H positive definite).
+
+    Primal active-set method started from the feasible point ``clip(0, lower, upper)``; returns
+    ``(x, at_bound)``. Every iterate is feasible and the cost decreases monotonically, so the
+    result is usable even in the (not observed) case that ``max_iterations`` runs out.
+    """
+    at_lower = lower >= 0.0
+    at_upper = upper <= 0.0
+    if not (at_lower.any() or at_upper.any()):
+        # The usual case at a control step: the unconstrained step is feasible.
+        x = _solve_spd(hessian, gradient)
+        if (x > lower).all() and (x < upper).all():
+            return x, at_lower
+    x = np.clip(0.0, lower, upper)
+    scale = max(1.0, float(np.abs(gradient).max()))
+    for _ in range(max_iterations):
+        free = ~(at_lower | at_upper)
+        if free.any():
+            fixed = ~free
+            rhs = gradient[free] - hessian[np.ix_(free, fixed)] @ x[fixed]
+            step = _solve_spd(hessian[np.ix_(free, free)], rhs) - x[free]
+            x_free = x[free]
+            room = np.where(step > 0.0, upper[free] - x_free, lower[free] - x_free)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(step != 0.0, room / step, np.inf)
+            blocking = int(np.argmin(ratio))
+            alpha = float(ratio[blocking])
+            if alpha < 1.0:
+                x[free] = x_free + alpha * step
+                index = np.flatnonzero(free)[blocking]
+                if step[blocking] > 0.0:
+                    x[index] = upper[index]
+                    at_upper[index] = True
+                else:
+                    x[index] = lower[index]
+                    at_lower[index] = True
+                continue
+            x[free] = x_free + step
+        residual = hessian @ x - gradient  # ∇ of the cost; a bound's multiplier
+        wrong_sign = np.where(at_lower, -residual, 0.0) + np.where(at_upper, residual, 0.0)
+        worst = int(np.argmax(wrong_sign))
+        if wrong_sign[worst] <= 1e-12 * scale:
+            break
+        at_lower[worst] = at_upper[worst] = False
+    return x, at_lower | at_upper
+
+
+class WholeBodyIK:
+    """Whole-body IK (6.89) of one humanoid with a free-flyer root, §6.4.2.
+
+    Generic over Pinocchio models whose first joint is ``pin.JointModelFreeFlyer()`` (e.g. an
+    MJCF loaded with ``pin.buildModelFromMJCFAndRootJoint(path, pin.JointModelFreeFlyer())``).
+    Joint limits are enforced on the joints whose q and v have the same size (revolute, prismatic);
+    other joints (spherical, unbounded revolute) are integrated on their manifold without limits.
+    Frame ids, index arrays and buffers are precomputed; one instance owns one ``pin.Data`` and is
+    not thread-safe.
+
+    Args:
+        model: the robot model.
+        left_sole, right_sole: frames of the soles, {F_st} when that foot is the stance foot.
+        left_hand, right_hand: the hand grasp frames {H_l}, {H_r}.
+        waist: the frame whose orientation is the "rotation of the CoM" of (6.89).
+        weights: the task weights W.
+        damping: λ > 0 of the damped least squares [same units as the weighted errors].
+        nominal_posture: q_nom (nq,) of the null-space posture regulariser, e.g. the
+            half-sitting posture; defaults to the neutral configuration (straight knees). Only its
+            actuated joints matter.
+        posture_weight: w_p ≥ 0 of the posture regulariser; 0 disables it.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        *,
+        left_sole: str,
+        right_sole: str,
+        left_hand: str,
+        right_hand: str,
+        waist: str,
+        weights: IKWeights | None = None,
+        damping: float = 1e-2,
+        nominal_posture=None,
+        posture_weight: float = 0.0,
+    ) -> None:
+        if not isinstance(model, pin.Model):
+            raise TypeError(f"model must be a pinocchio.Model, got {type(model).__name__}")
+        if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
+            got = model.joints[1].shortname() if model.njoints >= 2 else "no joint"
+            raise UnsupportedModelError(
+                "the model's first joint must be a free flyer (build it with "
+                f"pin.JointModelFreeFlyer() as root joint), got {got}"
+            )
+        self.model = model
+        self.data = model.createData()
+        self.nq, self.nv = model.nq, model.nv
+        self.na = model.nv - _NV_ROOT
+
+        names = {
+            "left_sole": left_sole,
+            "right_sole": right_sole,
+            "left_hand": left_hand,
+            "right_hand": right_hand,
+            "waist": waist,
+        }
+        ids = {role: self._frame_id(name, role) for role, name in names.items()}
+        seen: dict[int, str] = {}
+        for role, frame_id in ids.items():
+            if frame_id in seen:
+                raise ValueError(
+                    f"{seen[frame_id]} and {role} must be different frames, both are "
+                    f"{names[role]!r}"
+                )
+            seen[frame_id] = role
+        self.frame_ids = ids
+        self._sole_ids = {"left": ids["left_sole"], "right": ids["right_sole"]}
+
+        self.weights = IKWeights() if weights is None else weights
+        if not isinstance(self.weights, IKWeights):
+            raise TypeError(f"weights must be IKWeights, got {type(self.weights).__name__}")
+        self._weight_rows = self.weights.rows()  # (24,)
+        if not (np.isfinite(damping) and damping > 0.0):
+            raise ValueError(f"damping must be positive and finite, got {damping!r}")
+        if not (np.isfinite(posture_weight) and posture_weight >= 0.0):
+            raise ValueError(
+                f"posture_weight must be non-negative and finite, got {posture_weight!r}"
+            )
+        self.damping = float(damping)
+        self.posture_weight = float(posture_weight)
+        if nominal_posture is None:
+            nominal_posture = pin.neutral(model)
+        self.nominal_posture = self._check_configuration(nominal_posture, "nominal_posture")
+
+        # Box limits on the actuated velocity coordinates: only where a joint's q and v coincide.
+        lower = np.full(self.na, -np.inf)
+        upper = np.full(self.na, np.inf)
+        limited_q, limited_v = [], []
+        for joint in model.joints[2:]:
+            if joint.nq == joint.nv:
+                limited_q.extend(range(joint.idx_q, joint.idx_q + joint.nq))
+                limited_v.extend(range(joint.idx_v - _NV_ROOT, joint.idx_v - _NV_ROOT + joint.nv))
+        self._limited_q = np.array(limited_q, dtype=int)
+        self._limited_v = np.array(limited_v, dtype=int)
+        q_min = model.lowerPositionLimit[self._limited_q]
+        q_max = model.upperPositionLimit[self._limited_q]
+        lower[self._limited_v] = np.where(q_min > -_NO_LIMIT, q_min, -np.inf)
+        upper[self._limited_v] = np.where(q_max < _NO_LIMIT, q_max, np.inf)
+        if np.any(lower > upper):
+            bad = int(np.flatnonzero(lower > upper)[0])
+            raise UnsupportedModelError(
+                f"actuated velocity coordinate {bad} has lower limit {lower[bad]} above its "
+                f"upper limit {upper[bad]}"
+            )
+        self.lower_limits, self.upper_limits = lower, upper  # (na,) [rad or m]
+        self._clip_lower = lower[self._limited_v]
+        self._clip_upper = upper[self._limited_v]
+        self._root_placement = model.jointPlacements[1]
+        self._root_placement_inverse = model.jointPlacements[1].inverse()
+
+        # Buffers of one evaluation.
+        nv = self.nv
+        self._dq = np.zeros(nv)
+        self._frame_jacobians = np.zeros((5, 6, nv))  # stance, waist, swing, left, right hand
+        self._point_jacobians = np.zeros((4, 3, nv))  # CoM, swing, left, right hand
+        self._jacobian = np.zeros((4, 2, 3, nv))
+        self._errors = np.zeros((4, 2, 3))
+        self._jlog = np.zeros((4, 3, 3))
+        self._reference_index = np.zeros(4, dtype=int)
+        self._diagonal = np.diag_indices(self.na)
+
+    # ----------------------------------------------------------------------------- validation
+    def _frame_id(self, name: str, role: str) -> int:
+        if not isinstance(name, str):
+            raise TypeError(f"{role} must be a frame name (str), got {type(name).__name__}")
+        if self.model.existFrame(name):
+            return int(self.model.getFrameId(name))
+        all_names = [frame.name for frame in self.model.frames]
+        close = difflib.get_close_matches(name, all_names, n=3)
+        hint = f"did you mean {', '.join(map(repr, close))}?" if close else "no similar name"
+        raise FrameNotFoundError(
+            f"{role} frame {name!r} is not a frame of the model ({len(all_names)} frames); {hint}"
+        )
+
+    def _check_configuration(self, q, name: str = "q") -> np.ndarray:
+        q = as_finite_array(q, (self.nq,), name).copy()
+        norm = float(np.linalg.norm(q[3:_NQ_ROOT]))
+        if abs(norm - 1.0) > _QUATERNION_TOLERANCE:
+            raise ValueError(
+                f"{name}[3:7] (the free-flyer quaternion x, y, z, w) must have unit norm, "
+                f"got norm {norm:.6g}"
+            )
+        return q
+
+    # ----------------------------------------------------------------------------- kinematics
+    def _forward(self, q, with_jacobians: bool) -> None:
+        model, data = self.model, self.data
+        if with_jacobians:
+            pin.computeJointJacobians(model, data, q)
+            pin.jacobianCenterOfMass(model, data, False)
+        else:
+            pin.forwardKinematics(model, data, q)
+            pin.centerOfMass(model, data, q, False)
+        pin.updateFramePlacements(model, data)
+
+    def _references(self, q, targets: IKTargets):
+        """Targets of the four position and four orientation blocks and their reference frames.
+
+        Returns ``(position_des (4, 3), rotation_des (4, 3, 3), hand_held (2,) bool)``: CoM,
+        swing foot, left and right hand positions; waist, swing foot, left and right hand
+        rotations. CoM, waist and swing-foot targets are in {F_st}; a held hand's in the waist
+        frame, other hands' in {F_st}.
+        """
+        self._forward(q, with_jacobians=False)
+        oMf = self.data.oMf
+        stance_id = self._sole_ids[targets.stance]
+        swing_id = self._sole_ids["right" if targets.stance == "left" else "left"]
+        stance = oMf[stance_id]
+        waist = oMf[self.frame_ids["waist"]]
+        to_stance = stance.inverse() if targets.frame == "world" else pin.SE3.Identity()
+
+        position_des = np.empty((4, 3))
+        rotation_des = np.empty((4, 3, 3))
+        position_des[0] = to_stance.act(targets.com_position)
+        rotation_des[0] = to_stance.rotation @ targets.waist_rotation
+        if targets.swing_foot is None:
+            held = stance.actInv(oMf[swing_id])
+        else:
+            held = to_stance * pin.SE3(targets.swing_foot.rotation, targets.swing_foot.position)
+        position_des[1], rotation_des[1] = held.translation, held.rotation
+        hand_held = np.zeros(2, dtype=bool)
+        for k, (pose, role) in enumerate(
+            ((targets.left_hand, "left_hand"), (targets.right_hand, "right_hand"))
+        ):
+            if pose is None:
+                hand_held[k] = True
+                target = waist.actInv(oMf[self.frame_ids[role]])
+            else:
+                target = to_stance * pin.SE3(pose.rotation, pose.position)
+            position_des[2 + k], rotation_des[2 + k] = target.translation, target.rotation
+        return stance_id, swing_id, position_des, rotation_des, hand_held
+
+    def _evaluate(self, q, references, with_jacobian: bool):
+        """Errors δX (24,) at q and, if asked, J = −∂δX/∂q (24, nv); see the module docstring."""
+        stance_id, swing_id, position_des, rotation_des, hand_held = references
+        model, data = self.model, self.data
+        self._forward(q, with_jacobian)
+        frame_ids = (
+            stance_id,
+            self.frame_ids["waist"],
+            swing_id,
+            self.frame_ids["left_hand"],
+            self.frame_ids["right_hand"],
+        )
+        homogeneous = np.array([data.oMf[i].homogeneous for i in frame_ids])  # (5, 4, 4)
+        rotations = homogeneous[:, :3, :3]  # (5, 3, 3)
+        origins = homogeneous[:, :3, 3]  # (5, 3)
+        # Reference frame of each of the four blocks: stance (0) or waist (1) for held hands.
+        reference = self._reference_index
+        reference[2:] = hand_held
+        points = origins[1:].copy()  # (4, 3) CoM, swing, hands
+        points[0] = data.com[0]
+        bodies = rotations[1:]  # (4, 3, 3) waist, swing, hands
+        ref_rotation = rotations[reference]  # (4, 3, 3)
+        ref_rotation_t = ref_rotation.transpose(0, 2, 1)
+        bodies_t = bodies.transpose(0, 2, 1)
+        offset = points - origins[reference]  # (4, 3) [m], in {W}
+        # Blocks of (6.89): [k, 0] position of point k, [k, 1] orientation of body k.
+        errors = self._errors  # (4, 2, 3)
+        errors[:, 0] = position_des - (ref_rotation_t @ offset[:, :, None])[:, :, 0]
+        error_rotation = (
+            bodies_t @ ref_rotation @ rotation_des
+        )  # E = R_relᵀ R_des, R_rel = R_refᵀ R
+        for k in range(4):
+            errors[k, 1] = pin.log3(error_rotation[k])
+        if not with_jacobian:
+            return errors.reshape(_N_ROWS), None
+
+        frame_jacobians = self._frame_jacobians
+        for k, frame_id in enumerate(frame_ids):
+            frame_jacobians[k] = pin.getFrameJacobian(model, data, frame_id, _LWA)
+        point_jacobians = self._point_jacobians
+        point_jacobians[0] = data.Jcom
+        point_jacobians[1:] = frame_jacobians[2:, :3]
+        ref_linear = frame_jacobians[reference, :3]  # (4, 3, nv)
+        ref_angular = frame_jacobians[reference, 3:]  # (4, 3, nv)
+        offset_skew = (offset @ _SKEW_GENERATORS).reshape(4, 3, 3)  # [d×]
+        jacobian = self._jacobian  # (4, 2, 3, nv)
+        jacobian[:, 0] = ref_rotation_t @ (point_jacobians - ref_linear + offset_skew @ ref_angular)
+        jlog = self._jlog  # (4, 3, 3)
+        for k in range(4):
+            jlog[k] = pin.Jlog3(error_rotation[k])
+        jacobian[:, 1] = (jlog @ error_rotation.transpose(0, 2, 1) @ bodies_t) @ (
+            frame_jacobians[1:, 3:] - ref_angular
+        )
+        return errors.reshape(_N_ROWS), jacobian.reshape(_N_ROWS, self.nv)
+
+    def _update(self, q, errors, jacobian):
+        """One damped, limit-constrained least-squares update of the actuated joints."""
+        w = self._weight_rows
+        jacobian_weighted = w[:, None] * jacobian[:, _NV_ROOT:]  # (24, na)
+        hessian = jacobian_weighted.T @ jacobian_weighted
+        hessian[self._diagonal] += self.damping**2
+        gradient = jacobian_weighted.T @ (w * errors)
+        if self.posture_weight > 0.0:
+            projector = _null_space_projector(jacobian_weighted)
+            toward_nominal = pin.difference(self.model, q, self.nominal_posture)[_NV_ROOT:]
+            hessian += self.posture_weight**2 * projector
+            gradient += self.posture_weight**2 * (projector @ toward_nominal)
+        q_joints = q[self._limited_q]
+        lower = self.lower_limits.copy()
+        upper = self.upper_limits.copy()
+        lower[self._limited_v] -= q_joints
+        upper[self._limited_v] -= q_joints
+        step, saturated = _box_qp(hessian, gradient, lower, upper, 4 * self.na + 10)
+        self._dq[_NV_ROOT:] = step
+        q_new = pin.integrate(self.model, q, self._dq)
+        # The QP keeps the limits up to round-off; clip that away.
+        q_new[self._limited_q] = np.clip(q_new[self._limited_q], self._clip_lower, self._clip_upper)
+        return q_new, saturated, float(np.abs(step).max())
+
+    def _pin_stance(self, q, stance_id, stance_world: pin.SE3) -> np.ndarray:
+        """Move the free flyer rigidly so that {F_st} is back at ``stance_world`` (data at q)."""
+        correction = stance_world * self.data.oMf[stance_id].inverse()
+        root = pin.XYZQUATToSE3(q[:_NQ_ROOT])
+        root_new = self._root_placement_inverse * correction * self._root_placement * root
+        q = q.copy()
+        q[:_NQ_ROOT] = pin.SE3ToXYZQUAT(root_new)
+        return q
+
+    # ----------------------------------------------------------------------------- public API
+    def errors_and_jacobian(
+        self, q, targets: IKTargets, reference_configuration=None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The stacked errors δX (24,) and Jacobian J = −∂δX/∂q (24, nv) of (6.89) at ``q``.
+
+        Held feet and hands (targets ``None``) and world-frame targets take their reference from
+        ``reference_configuration`` (default ``q``, where the held errors are then zero), as they
+        take it from the input configuration in :meth:`step` and :meth:`solve`. Layout
+        :data:`TASK_ROWS`; the six free-flyer columns of J are zero (relative tasks).
+        """
+        q = self._check_configuration(q)
+        reference = (
+            q
+            if reference_configuration is None
+            else self._check_configuration(reference_configuration, "reference_configuration")
+        )
+        references = self._references(reference, self._check_targets(targets))
+        errors, jacobian = self._evaluate(q, references, with_jacobian=True)
+        return errors.copy(), jacobian.copy()
+
+    def step(self, q, targets: IKTargets, iterations: int = 2) -> IKResult:
+        """``iterations`` warm-started updates of (6.89) from ``q``: the per-control-step mode."""
+        if not isinstance(iterations, (int, np.integer)) or iterations < 1:
+            raise ValueError(f"iterations must be a positive integer, got {iterations!r}")
+        return self._run(q, targets, int(iterations), tolerance=None)
+
+    def solve(
+        self, q, targets: IKTargets, max_iterations: int = 200, tolerance: float = 1e-9
+    ) -> IKResult:
+        """Iterate (6.89) from ``q`` until ``max |δX| ≤ tolerance``, the update stalls or
+        ``max_iterations`` run out: for setting up initial postures.
+
+        With the posture regulariser on, convergence also needs the last update below
+        ``tolerance`` [rad or m], so that the null-space motion toward ``q_nom`` has settled. An
+        unreachable target ends when the update stalls (below 1e-12) at the best reachable
+        configuration, with ``converged`` False.
+        """
+        if not isinstance(max_iterations, (int, np.integer)) or max_iterations < 1:
+            raise ValueError(f"max_iterations must be a positive integer, got {max_iterations!r}")
+        if not (np.isfinite(tolerance) and tolerance > 0.0):
+            raise ValueError(f"tolerance must be positive and finite, got {tolerance!r}")
+        return self._run(q, targets, int(max_iterations), float(tolerance))
+
+    def _check_targets(self, targets) -> IKTargets:
+        if not isinstance(targets, IKTargets):
+            raise TypeError(f"targets must be IKTargets, got {type(targets).__name__}")
+        return targets
+
+    def _run(self, q, targets, iterations: int, tolerance: float | None) -> IKResult:
+        q = self._check_configuration(q)
+        references = self._references(q, self._check_targets(targets))
+        stance_id = references[0]
+        stance_world = self.data.oMf[stance_id].copy()
+        saturated = np.zeros(self.na, dtype=bool)
+        done = 0
+        errors = None
+        converged = False
+        # With the posture regulariser on, solve() also waits for the null-space motion to settle.
+        posture = self.posture_weight > 0.0
+        step_size = np.inf
+        for _ in range(iterations):
+            errors, jacobian = self._evaluate(q, references, with_jacobian=True)
+            if (
+                tolerance is not None
+                and np.abs(errors).max() <= tolerance
+                and (not posture or step_size <= tolerance)
+            ):
+                converged = True
+                break
+            q, saturated, step_size = self._update(q, errors, jacobian)
+            done += 1
+            errors = None
+            if tolerance is not None and step_size < _STALL_STEP:
+                break
+        if errors is None:
+            errors, _ = self._evaluate(q, references, with_jacobian=False)
+            converged = tolerance is not None and np.abs(errors).max() <= tolerance
+        return IKResult(
+            q=self._pin_stance(q, stance_id, stance_world),
+            errors=errors.copy(),
+            iterations=done,
+            converged=bool(converged),
+            saturated=saturated,
+        )
