@@ -1,0 +1,203 @@
+"""Tests of coop_envs.walking.gait: the on-line walking pattern generator."""
+
+import itertools
+import re
+import time
+
+import numpy as np
+import pytest
+
+from coop_envs.walking.footsteps import Foot, Footstep, SupportPhase, footsteps_from_velocity
+from coop_envs.walking.gait import GaitConfig, WalkingPatternGenerator
+from coop_envs.walking.planner import FootstepPlanner
+from coop_envs.walking.support import signed_distance, support_polygon
+
+FEET = np.array([[0.0, -0.105, 0.0], [0.0, 0.105, 0.0]])
+T = 0.005
+
+
+def record(gait: WalkingPatternGenerator, samples: int, callback=None) -> dict:
+    """Step the generator, copying every output field."""
+    log: dict[str, list] = {}
+    for _ in range(samples):
+        sample = gait.step()
+        for name, value in sample._asdict().items():
+            log.setdefault(name, []).append(
+                value.copy() if isinstance(value, np.ndarray) else value
+            )
+        if callback is not None:
+            callback(gait, sample)
+    return {
+        name: np.array(values) if name not in ("phase", "stance_foot", "swing_foot") else values
+        for name, values in log.items()
+    }
+
+
+def test_standing_without_footsteps():
+    gait = WalkingPatternGenerator(FEET, com_position=(0.0, 0.0))
+    log = record(gait, 400)
+    np.testing.assert_allclose(log["com_position"], [[0.0, 0.0, 0.81]] * 400, atol=1e-12)
+    assert set(log["phase"]) == {SupportPhase.DOUBLE}
+    assert set(log["swing_foot"]) == {None}
+    assert not log["touchdown"].any()
+    np.testing.assert_allclose(
+        log["feet_position"], [[[0.0, -0.105, 0.0], [0.0, 0.105, 0.0]]] * 400
+    )
+    assert not gait.walking
+    assert gait.time == pytest.approx(2.0)
+
+
+def test_straight_walk_references():
+    gait = WalkingPatternGenerator(FEET)
+    steps = footsteps_from_velocity(FEET, 0.2, 0.0, 6)
+    gait.set_footsteps(steps)
+    # the 1.6 s start delay fills the preview window: nothing is committed yet
+    assert gait.walking and gait.committed_footsteps == [] and gait.pending_footsteps == steps
+    log = record(gait, int(9.0 / T))
+    assert not gait.walking
+    # the start delay holds the ZMP at the mid-point for 1.6 s
+    np.testing.assert_allclose(log["zmp_reference"][: int(1.6 / T) - 1], 0.0, atol=1e-15)
+    touchdowns = np.flatnonzero(log["touchdown"])
+    assert len(touchdowns) == len(steps)
+    for index, step in zip(touchdowns, steps, strict=True):
+        np.testing.assert_allclose(
+            log["feet_position"][index, step.foot], [step.x, step.y, 0.0], atol=1e-15
+        )
+        np.testing.assert_allclose(log["feet_velocity"][index], 0.0, atol=1e-12)
+    np.testing.assert_allclose(gait.feet_poses(), [steps[-1].pose, steps[-2].pose], atol=1e-15)
+    # the cart-table ZMP of the CoM reference follows the ZMP reference within a few mm
+    error = log["zmp_model"] - log["zmp_reference"]
+    assert np.abs(error).max() < 0.008
+    np.testing.assert_allclose(log["com_position"][-1], [0.96, 0.0, 0.81], atol=1e-3)
+    single = np.array([p != SupportPhase.DOUBLE for p in log["phase"]])
+    for row in np.flatnonzero(single):
+        stance = log["stance_foot"][row]
+        swing = log["swing_foot"][row]
+        assert swing is stance.other and log["phase"][row] == stance
+        # the stance foot stands still and carries the ZMP reference at its sole centre
+        np.testing.assert_array_equal(log["feet_velocity"][row, stance], 0.0)
+        np.testing.assert_allclose(log["zmp_reference"][row], log["feet_position"][row, stance, :2])
+    assert log["feet_position"][:, :, 2].max() == pytest.approx(0.05, abs=1e-6)
+    # feet move continuously: the velocity bound times one period bounds each sample's change
+    jump = np.abs(np.diff(log["feet_position"], axis=0)).max()
+    assert jump < 1.05 * np.abs(log["feet_velocity"]).max() * T
+
+
+def test_zmp_stays_inside_the_support_polygon():
+    gait = WalkingPatternGenerator(FEET)
+    gait.set_footsteps(footsteps_from_velocity(FEET, 0.15, 0.25, 8))
+    log = record(gait, int(10.0 / T))
+    margins_ref, margins_model = [], []
+    for row in range(0, len(log["phase"]), 5):
+        poses = np.column_stack([log["feet_position"][row, :, :2], log["feet_yaw"][row]])
+        phase = log["phase"][row]
+        contact = [True, True] if phase == SupportPhase.DOUBLE else [phase == 0, phase == 1]
+        polygon = support_polygon(poses, contact)
+        margins_ref.append(signed_distance(log["zmp_reference"][row], polygon))
+        margins_model.append(signed_distance(log["zmp_model"][row], polygon))
+    assert min(margins_ref) > 0.06  # at the sole centre: at least half the sole width 0.069
+    assert min(margins_model) > 0.05
+    # the feet turned by the commanded yaw: 8 steps of 0.25 · 0.8 rad
+    np.testing.assert_allclose(gait.feet_poses()[:, 2], 8 * 0.2, atol=1e-12)
+    rotation = log["feet_rotation"][-1, 0]
+    assert np.arctan2(rotation[1, 0], rotation[0, 0]) == pytest.approx(1.6)
+
+
+def test_online_planner_follows_a_moving_target_without_touching_the_window():
+    gait = WalkingPatternGenerator(FEET)
+    planner = FootstepPlanner()
+    changes = []
+
+    def plan(generator: WalkingPatternGenerator, sample) -> None:
+        if sample.touchdown or not generator.walking:
+            target = np.array([0.1 * min(generator.time, 10.0), 0.0, 0.0])
+            window = sample.zmp_window.copy()
+            steps = planner.plan(
+                generator.committed_feet_poses(),
+                target,
+                generator.walking,
+                generator.committed_last_swing,
+            )
+            generator.set_footsteps(steps)
+            changes.append(np.abs(generator.zmp_window() - window).max())
+
+    log = record(gait, int(20.0 / T), plan)
+    assert max(changes) == 0.0  # the plan never changed inside the preview window
+    np.testing.assert_allclose(
+        gait.feet_poses(), [[1.0, -0.105, 0.0], [1.0, 0.105, 0.0]], atol=0.02
+    )
+    assert not gait.walking
+    assert np.abs(log["zmp_model"] - log["zmp_reference"]).max() < 0.01
+    swings = [log["swing_foot"][i] for i in np.flatnonzero(log["touchdown"])]
+    assert len(swings) >= 4 and all(a is not b for a, b in itertools.pairwise(swings))
+
+
+def test_replace_append_and_stop():
+    gait = WalkingPatternGenerator(FEET, GaitConfig(commit_horizon=0.0))
+    steps = footsteps_from_velocity(FEET, 0.2, 0.0, 6, close=False)
+    gait.set_footsteps(steps)
+    assert gait.pending_footsteps == steps  # nothing committed but the start delay
+    record(gait, int(2.2 / T))  # into the first swing (1.8 s to 2.5 s)
+    assert gait.committed_footsteps == steps[:1]
+    gait.set_footsteps(steps[1:3])
+    extra = Footstep(Foot.LEFT, 0.64, 0.105, 0.0)
+    gait.append_footsteps([extra])
+    assert gait.pending_footsteps == [*steps[1:3], extra]
+    log = record(gait, int(5.0 / T))
+    assert log["touchdown"].sum() == 4  # the first step (finishing), two replaced, the extra
+    np.testing.assert_allclose(gait.feet_poses(), [steps[2].pose, extra.pose])
+    # stop: an empty list ends the walk after the step in progress
+    gait.set_footsteps(footsteps_from_velocity(gait.feet_poses(), 0.2, 0.0, 6))
+    record(gait, int(2.0 / T))
+    gait.set_footsteps([])
+    log = record(gait, int(3.0 / T))
+    assert log["touchdown"].sum() == 1 and not gait.walking
+
+
+def test_reset_com_and_validation():
+    gait = WalkingPatternGenerator(FEET)
+    gait.reset_com((0.01, 0.0))
+    np.testing.assert_allclose(gait.preview.state[0], [0.01, 0.0])
+    with pytest.raises(
+        ValueError, match=re.escape("GaitConfig.commit_horizon must be None or a finite time ≥ 0 s")
+    ):
+        GaitConfig(commit_horizon=-1.0)
+    with pytest.raises(
+        ValueError, match=re.escape("start_delay 1.6013 s is not a whole number of control periods")
+    ):
+        GaitConfig(start_delay=1.6013)
+    with pytest.raises(TypeError, match=re.escape("footsteps[0] must be a Footstep, got list")):
+        gait.set_footsteps([[0, 0.1, 0.0, 0.0]])
+
+
+def test_cost_per_control_step():
+    gait = WalkingPatternGenerator(FEET)
+    gait.set_footsteps(footsteps_from_velocity(FEET, 0.2, 0.0, 12))
+    samples = int(8.0 / T)
+    start = time.perf_counter()
+    for _ in range(samples):
+        gait.step()
+    cost = (time.perf_counter() - start) / samples * 1e6
+    print(f"walking pattern generator: {cost:.1f} µs per control step")
+    assert cost < 1000.0  # generous: CI machines vary; about 20 µs measured on the dev machine
+
+
+def test_random_online_changes_keep_the_window_and_continuity():
+    rng = np.random.default_rng(7)
+    gait = WalkingPatternGenerator(FEET)
+    previous_window = gait.zmp_window().copy()
+    for _ in range(1500):
+        if rng.random() < 0.02:
+            feet = gait.committed_feet_poses()
+            count = int(rng.integers(0, 4))
+            steps = footsteps_from_velocity(
+                feet, rng.uniform(-0.1, 0.25), rng.uniform(-0.3, 0.3), count, close=count > 0
+            )
+            window = gait.zmp_window().copy()
+            gait.set_footsteps(steps)
+            np.testing.assert_array_equal(gait.zmp_window(), window)
+        sample = gait.step()
+        # the window only shifts: what was seen one period ago is still planned
+        np.testing.assert_array_equal(sample.zmp_window[:-1], previous_window[1:])
+        previous_window = sample.zmp_window.copy()
+        assert np.all(np.isfinite(sample.com_position))
