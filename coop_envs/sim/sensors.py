@@ -1,0 +1,192 @@
+"""Sensor read-out of a :class:`~coop_envs.sim.scene.Scene`: per-robot arrays, one gather each.
+
+All sensor addresses are resolved once at construction; :meth:`SensorReadout.read` is a handful
+of fancy-indexed gathers and einsums over all robots at once (no per-robot or per-joint loops).
+
+F/T sign conventions (wrench ``[f; m]``, in the F/T site frame, at the site origin):
+
+* MuJoCo's ``force``/``torque`` sensors on a site of body b report the wrench the *parent* of b
+  exerts on b (the inner link on the foot or hand). A real F/T sensor between the ankle-roll
+  link and the foot reports, by our convention, the opposite: the wrench the **foot exerts on the
+  leg** (the hand on the arm). That is ``ankle_wrench`` / ``wrist_wrench`` here. Standing
+  still, ``ankle_wrench`` has f_z > 0: the weight of everything above the sensor.
+* ``ground_wrench``: the wrench the ground exerts on the foot, ``ankle_wrench − G_foot`` with
+  ``G_foot`` the foot's gravity wrench at the sensor (exact in statics; the foot's inertial
+  wrench is neglected, as on the real robot). This is what the ZMP uses.
+* ``hand_wrench``: the wrench the hand exerts on the grasped object, ``G_hand − wrist_wrench``,
+  moved to the grasp frame {H} and expressed in it (the F_Hj of (6.38)). Holding a mass m
+  still, its f along −g (in {W}) is m g.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from coop_envs.robot import constants as C
+from coop_envs.sim.scene import Scene
+from coop_envs.sim.zmp import ZmpEstimate, zmp_from_ankle_ft
+from coop_envs.spatial import skew
+
+__all__ = ["SensorReading", "SensorReadout"]
+
+
+class SensorReading(NamedTuple):
+    """One read-out; the leading axis is the robot, the second (where 2) right then left."""
+
+    joint_pos: np.ndarray  # (n, 28) [rad], ACTUATED_JOINTS order
+    joint_vel: np.ndarray  # (n, 28) [rad/s]
+    imu_quat: np.ndarray  # (n, 4) waist orientation in {W}, w-x-y-z
+    imu_gyro: np.ndarray  # (n, 3) angular velocity in the IMU frame [rad/s]
+    imu_acc: np.ndarray  # (n, 3) specific force in the IMU frame [m/s²] (+g up when still)
+    ankle_wrench: np.ndarray  # (n, 2, 6) foot on leg, F/T frame [N, N·m]
+    wrist_wrench: np.ndarray  # (n, 2, 6) hand on arm, F/T frame
+    ground_wrench: np.ndarray  # (n, 2, 6) ground on foot at the ankle F/T site, F/T frame
+    hand_wrench: np.ndarray  # (n, 2, 6) hand on object at the grasp frame, in {H}
+
+
+def _sensor_adr(model: mujoco.MjModel, name: str) -> np.ndarray:
+    sensor = model.sensor(name)
+    return np.arange(sensor.adr[0], sensor.adr[0] + sensor.dim[0])
+
+
+class SensorReadout:
+    """Precomputed sensor addresses and payload data for all robots of ``scene``."""
+
+    def __init__(self, scene: Scene) -> None:
+        m = scene.model
+        self.model = m
+        prefixes = [r.prefix for r in scene.robots]
+
+        def block(names_of) -> np.ndarray:
+            return np.stack(
+                [np.concatenate([_sensor_adr(m, p + n) for n in names_of]) for p in prefixes]
+            )
+
+        self._joint_pos = block(
+            [C.encoder_position_sensor(j) for j in C.ACTUATED_JOINTS]
+        )  # (n, 28)
+        self._joint_vel = block([C.encoder_velocity_sensor(j) for j in C.ACTUATED_JOINTS])
+        self._imu_quat = block([C.IMU_QUAT_SENSOR])  # (n, 4)
+        self._imu_gyro = block([C.IMU_GYRO_SENSOR])
+        self._imu_acc = block([C.IMU_ACC_SENSOR])
+
+        def wrench_block(sites) -> np.ndarray:
+            per_robot = []
+            for p in prefixes:
+                per_robot.append(
+                    [
+                        np.concatenate(
+                            [
+                                _sensor_adr(m, p + C.force_sensor(s)),
+                                _sensor_adr(m, p + C.torque_sensor(s)),
+                            ]
+                        )
+                        for s in sites
+                    ]
+                )
+            return np.array(per_robot)  # (n, 2, 6)
+
+        self._ankle = wrench_block([C.ANKLE_FT_SITES[s] for s in C.SIDES])
+        self._wrist = wrench_block([C.WRIST_FT_SITES[s] for s in C.SIDES])
+        self.ankle_sites = np.stack([r.ankle_ft_sites for r in scene.robots])  # (n, 2)
+        self.wrist_sites = np.stack([r.wrist_ft_sites for r in scene.robots])
+        feet = np.stack([r.foot_bodies for r in scene.robots])
+        hands = np.stack([r.hand_bodies for r in scene.robots])
+        self.gravity = m.opt.gravity.copy()
+        # the F/T sites sit at their body's origin with the body's axes (checked here), so the
+        # payload CoM in the site frame is the body's ipos
+        for sites, bodies in ((self.ankle_sites, feet), (self.wrist_sites, hands)):
+            if not (
+                np.allclose(m.site_pos[sites], 0) and np.allclose(m.site_quat[sites], [1, 0, 0, 0])
+            ):
+                raise ValueError("F/T sites must be at their body's origin with the body's axes")
+            if np.any(m.site_bodyid[sites] != bodies):
+                raise ValueError("F/T sites must be on the foot and hand bodies")
+        self.min_normal_force = 0.01 * float(
+            m.body_subtreemass[scene.robots[0].waist_body] * np.linalg.norm(self.gravity)
+        )
+        self.foot_mass = m.body_mass[feet]  # (n, 2) [kg]
+        self.foot_com = m.body_ipos[feet]  # (n, 2, 3) in the F/T frame [m]
+        self.hand_mass = m.body_mass[hands]
+        self.hand_com = m.body_ipos[hands]
+        # grasp frame {H} in the hand frame (= the wrist F/T frame): constant per hand
+        grasp = np.stack([r.grasp_sites for r in scene.robots])
+        rot = np.zeros((*grasp.shape, 9))
+        for idx in np.ndindex(grasp.shape):
+            mujoco.mju_quat2Mat(rot[idx], m.site_quat[grasp[idx]])
+        self._grasp_rot = rot.reshape(*grasp.shape, 3, 3)  # (n, 2, 3, 3) {H} in the hand frame
+        self._grasp_pos = m.site_pos[grasp]  # (n, 2, 3)
+        # gravity wrench of the payload (foot, hand) at its F/T site, linear in g (site axes):
+        # G g with G = [m I; m [c×]]   # (n, 4, 6, 3)
+        mass = np.concatenate([self.foot_mass, self.hand_mass], axis=1)  # (n, 4)
+        com = np.concatenate([self.foot_com, self.hand_com], axis=1)  # (n, 4, 3)
+        self._payload_gravity = np.concatenate(
+            [
+                mass[..., None, None] * np.eye(3),
+                mass[..., None, None] * np.stack([[skew(c) for c in row] for row in com]),
+            ],
+            axis=-2,
+        )
+        # wrench at the wrist F/T site (hand axes) → at the grasp origin in {H}:
+        # [f_H; m_H] = [[Rᵀ, 0], [−Rᵀ [p×], Rᵀ]] [f; m], R, p: {H} in the hand frame  # (n, 2, 6, 6)
+        to_grasp = np.zeros((*grasp.shape, 6, 6))
+        for idx in np.ndindex(grasp.shape):
+            rot_t = self._grasp_rot[idx].T
+            to_grasp[idx][:3, :3] = rot_t
+            to_grasp[idx][3:, :3] = -rot_t @ skew(self._grasp_pos[idx])
+            to_grasp[idx][3:, 3:] = rot_t
+        self._to_grasp = to_grasp
+        self._ft = np.concatenate([self._ankle, self._wrist], axis=1)  # (n, 4, 6)
+        self._ft_sites = np.concatenate([self.ankle_sites, self.wrist_sites], axis=1)  # (n, 4)
+        # ankle F/T frame height above the sole d [m], (n, 2): the sole site is on the foot body
+        self.ft_heights = -m.site_pos[np.stack([r.sole_sites for r in scene.robots])][
+            ..., 2
+        ]  # (n, 2)
+
+    def read(self, data: mujoco.MjData) -> SensorReading:
+        """Read every sensor of every robot.
+
+        After ``mj_step`` the sensor values belong to the state at the start of that step (MuJoCo
+        evaluates sensors before integrating), one physics step behind ``data.qpos``; after
+        ``mj_forward`` they match ``data.qpos``. The gravity compensation uses the current
+        site orientations.
+        """
+        s = data.sensordata
+        ft = -s[self._ft]  # (n, 4, 6): foot on leg (ankles), hand on arm (wrists)
+        rot = data.site_xmat[self._ft_sites].reshape(*self._ft_sites.shape, 3, 3)
+        gravity_site = np.einsum("nkji,j->nki", rot, self.gravity)  # (n, 4, 3) g in site axes
+        payload = ft - np.einsum("nkij,nkj->nki", self._payload_gravity, gravity_site)
+        hand = -np.einsum("nkij,nkj->nki", self._to_grasp, payload[:, 2:])
+        return SensorReading(
+            joint_pos=s[self._joint_pos],
+            joint_vel=s[self._joint_vel],
+            imu_quat=s[self._imu_quat],
+            imu_gyro=s[self._imu_gyro],
+            imu_acc=s[self._imu_acc],
+            ankle_wrench=ft[:, :2],
+            wrist_wrench=ft[:, 2:],
+            ground_wrench=payload[:, :2],
+            hand_wrench=hand,
+        )
+
+    def zmp(self, data: mujoco.MjData, reading: SensorReading | None = None) -> ZmpEstimate:
+        """ZMP of every robot from its ankle F/T sensors, batched: fields have leading axis n.
+
+        The F/T frame poses come from the simulator's kinematics (for metrics and logging); a
+        controller computes the same poses with its own model (``HumanoidModel.frame_pose``) and
+        calls :func:`~coop_envs.sim.zmp.zmp_from_ankle_ft` itself. A foot carries weight when
+        its vertical force exceeds :attr:`min_normal_force` (1 % of the robot's weight).
+        """
+        if reading is None:
+            reading = self.read(data)
+        rot = data.site_xmat[self.ankle_sites].reshape(*self.ankle_sites.shape, 3, 3)
+        return zmp_from_ankle_ft(
+            reading.ground_wrench,
+            data.site_xpos[self.ankle_sites],
+            rot,
+            self.ft_heights,
+            self.min_normal_force,
+        )
