@@ -1,0 +1,285 @@
+"""The symmetry-type hybrid position/force law on the team's hand references (§6.3.6, §6.4.5).
+
+One central law for the whole team (Fig. 6.16). Every control period:
+
+1. the measured hand wrenches F_Hj (hand on object, in {H_j}) are mapped to the object's CoM
+   O in {W}, (6.38), and split with the team's basis into the applied wrench F^A and the
+   internal wrenches F^I, (6.65);
+2. the position part (6.83)–(6.84): each virtual-stick tip of the *reference* hand poses is
+   compared with the desired object pose; ``δX^AI_X = Uᵀ δX_O`` (6.82) gives the object
+   displacement δX^A (the load-sharing-weighted mean of the tip errors) and the relative
+   displacements δX^I of the tips, zero while the reference sticks agree;
+3. the force part (6.85): ``δX^AI_F = K_F ((F^AI)^des − F^AI)``;
+4. the hybrid law (6.86) with the selection S: by default the object's motion (the first six
+   rows) under position control and every internal wrench under force control; ``S = 0`` is the
+   position-only ablation of Fig. 6.25;
+5. the virtual-stick references (6.87) ``δX_Oj^ref = (Uᵀ)^{-1} δX^AI_hybrid`` move the
+   reference stick tips, and each reference hand pose follows its stick rigidly.
+
+The hand references are the law's own state: they are integrated from one period to the next
+rather than re-based on the measured hand poses each period, because under stiff joint-position
+servos the servo error *is* the force; re-basing on the measured pose, as (6.88) literally reads
+with q measured, would discard it every period. The force part therefore acts as an integral
+force controller of gain K_F per control period: with a grasp stiffness k [N/m] it converges
+when ``0 < k K_F < 2`` (well damped below 1).
+
+The law also returns the hand wrenches to feed forward, ``F_O^des = E^# F^A,des + V F^I,des``
+with E^# the load-sharing inverse (6.48) and F^A,des the object's weight (plus M a_des when
+given), each mapped back to its hand frame; the walking controllers use them in their inverse
+dynamics.
+
+Frames: all poses in {W}. Arms are ordered robot by robot, right then left (DESIGN.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from coop_envs._validation import as_finite_array
+from coop_envs.cooperation import InternalWrenchBasis, load_sharing_inverse
+from coop_envs.spatial import check_rotation, so3_exp_many, so3_log_many, wrenches_to_point
+
+__all__ = ["SymmetryConfig", "SymmetryLaw", "SymmetryOutput", "grasp_sticks"]
+
+_GRAVITY = 9.81  # [m/s²]
+
+
+@dataclass(frozen=True)
+class SymmetryConfig:
+    """Gains, selection and setpoints of the symmetry-type law.
+
+    Attributes:
+        force_gain: K_F for the internal *force* rows of (6.85) [m/N per control period].
+        moment_gain: K_F for the internal *moment* rows [rad/(N·m) per control period].
+        position_gain: the fraction of the object pose error of the reference sticks corrected
+            per control period, in (0, 1]; 1 is (6.83) as printed (dead-beat on the reference).
+        force_control: False selects S = 0 (position only, the ablation of Fig. 6.25).
+        internal_setpoint: F^I,des per internal-wrench label, e.g. ``{"AB": (0, -20, 0, 0, 0, 0)}``
+            [N, N·m] for a squeeze; labels not named are 0.
+        load_sharing: λ_j of (6.48) per arm (≥ 0, summing to 1); None shares equally.
+        max_step_translation: bound on each reference stick tip's translation per control
+            period [m]; larger force-driven corrections are scaled down to it (documented clip,
+            against a single bad F/T sample throwing the arms).
+        max_step_rotation: the same for the rotation [rad].
+    """
+
+    force_gain: float = 2e-6
+    moment_gain: float = 5e-5
+    position_gain: float = 1.0
+    force_control: bool = True
+    internal_setpoint: Mapping[str, Sequence[float]] = field(default_factory=dict)
+    load_sharing: Sequence[float] | None = None
+    max_step_translation: float = 2e-3
+    max_step_rotation: float = 1e-2
+
+    def __post_init__(self) -> None:
+        for name in ("force_gain", "moment_gain", "max_step_translation", "max_step_rotation"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ValueError(f"SymmetryConfig.{name} must be finite and ≥ 0, got {value}")
+        if not 0.0 < self.position_gain <= 1.0:
+            raise ValueError(
+                f"SymmetryConfig.position_gain must lie in (0, 1], got {self.position_gain}"
+            )
+        for label, wrench in self.internal_setpoint.items():
+            if np.shape(wrench) != (6,) or not np.all(np.isfinite(wrench)):
+                raise ValueError(
+                    f"SymmetryConfig.internal_setpoint[{label!r}] must be 6 finite numbers "
+                    f"[f; m], got {wrench!r}"
+                )
+
+
+class SymmetryOutput(NamedTuple):
+    """One period of the law. Arrays are fresh copies."""
+
+    hand_positions: np.ndarray  # (p, 3) reference grasp-frame positions in {W} [m]
+    hand_rotations: np.ndarray  # (p, 3, 3) reference grasp-frame orientations in {W}
+    wrench_applied: np.ndarray  # (6,) measured F^A at O in {W} [N, N·m]
+    wrench_internal: np.ndarray  # (6(p−1),) measured F^I in the basis' label order
+    internal_error: np.ndarray  # (6(p−1),) F^I − F^I,des
+    hand_wrench_feedforward: np.ndarray  # (p, 6) desired hand-on-object wrench, in {H_j}
+
+
+def grasp_sticks(hand_positions, hand_rotations, object_position, object_rotation):
+    """The virtual sticks of §6.3.2 at the moment of grasping, fixed in the hand frames.
+
+    Returns:
+        ``(stick_hand, rotation_hand_object)``: ``^{H_j}r`` from each grasp frame to O in
+        {H_j} [m] (p, 3), and the object's orientation in each hand frame (p, 3, 3).
+    """
+    positions = as_finite_array(hand_positions, (None, 3), "hand_positions")
+    p = positions.shape[0]
+    rotations = as_finite_array(hand_rotations, (p, 3, 3), "hand_rotations")
+    r_o = as_finite_array(object_position, (3,), "object_position")
+    rot_o = check_rotation(object_rotation, "object_rotation")
+    stick = np.einsum("pji,pj->pi", rotations, r_o - positions)
+    return stick, np.einsum("pji,jk->pik", rotations, rot_o)
+
+
+class SymmetryLaw:
+    """The hybrid law (6.83)–(6.87) on the reference hand poses of a team.
+
+    Args:
+        basis: the team's internal-wrench basis (:func:`coop_envs.cooperation.team_basis`).
+        stick_hand: ``^{H_j}r_{OH_j}`` (p, 3) from :func:`grasp_sticks`.
+        rotation_hand_object: (p, 3, 3) from :func:`grasp_sticks`.
+        object_mass: M_O [kg], for the weight feed-forward.
+        config: gains and selection.
+    """
+
+    def __init__(
+        self,
+        basis: InternalWrenchBasis,
+        stick_hand,
+        rotation_hand_object,
+        object_mass: float,
+        config: SymmetryConfig | None = None,
+    ) -> None:
+        self.basis = basis
+        self.config = SymmetryConfig() if config is None else config
+        p = basis.p
+        self.p = p
+        self.stick_hand = as_finite_array(stick_hand, (p, 3), "stick_hand").copy()
+        self.rotation_hand_object = as_finite_array(
+            rotation_hand_object, (p, 3, 3), "rotation_hand_object"
+        ).copy()
+        if not (np.isfinite(object_mass) and object_mass > 0.0):
+            raise ValueError(f"object_mass must be positive, got {object_mass}")
+        self.object_mass = float(object_mass)
+        cfg = self.config
+        unknown = sorted(set(cfg.internal_setpoint) - set(basis.labels))
+        if unknown:
+            raise ValueError(
+                f"internal_setpoint names unknown internal wrenches {unknown}; "
+                f"this team has {list(basis.labels)}"
+            )
+        weights = np.full(p, 1.0 / p) if cfg.load_sharing is None else cfg.load_sharing
+        self.load_sharing = load_sharing_inverse(weights)  # (6p, 6), validates the weights
+        internal_des = np.zeros((p - 1, 6))
+        for label, wrench in cfg.internal_setpoint.items():
+            internal_des[basis.index(label)] = wrench
+        self.internal_desired = internal_des.ravel()  # (6(p−1),)
+        gains = np.tile(np.r_[np.full(3, cfg.force_gain), np.full(3, cfg.moment_gain)], p - 1)
+        self._force_gains = gains  # (6(p−1),)
+        self._hand_positions = np.zeros((p, 3))
+        self._hand_rotations = np.tile(np.eye(3), (p, 1, 1))
+        self._ready = False
+
+    def reset(self, hand_positions, hand_rotations) -> None:
+        """Start the references at the given (e.g. measured) hand poses."""
+        p = self.p
+        self._hand_positions = as_finite_array(hand_positions, (p, 3), "hand_positions").copy()
+        self._hand_rotations = as_finite_array(hand_rotations, (p, 3, 3), "hand_rotations").copy()
+        self._ready = True
+
+    @property
+    def hand_references(self) -> tuple[np.ndarray, np.ndarray]:
+        """The current reference hand poses ((p, 3), (p, 3, 3)), copies."""
+        return self._hand_positions.copy(), self._hand_rotations.copy()
+
+    def _tips(self, positions, rotations):
+        """Virtual-stick tips r_Oj = r_Hj + R_Hj ^H r and their frames R_Oj (§6.3.2)."""
+        tips = positions + np.einsum("pij,pj->pi", rotations, self.stick_hand)
+        return tips, rotations @ self.rotation_hand_object
+
+    def measure(self, hand_positions, hand_rotations, hand_wrenches):
+        """(6.38), (6.65): ``(F^A, F^I)`` from the measured hand poses and wrenches.
+
+        Args:
+            hand_positions: (p, 3) measured grasp-frame positions in {W} [m].
+            hand_rotations: (p, 3, 3).
+            hand_wrenches: (p, 6) hand on object, in {H_j} [N, N·m].
+        """
+        p = self.p
+        positions = as_finite_array(hand_positions, (p, 3), "hand_positions")
+        rotations = as_finite_array(hand_rotations, (p, 3, 3), "hand_rotations")
+        wrenches = as_finite_array(hand_wrenches, (p, 6), "hand_wrenches")
+        tips, _ = self._tips(positions, rotations)
+        centre = tips.mean(axis=0)  # the object's CoM as the hands see it
+        wrench_object = wrenches_to_point(rotations, positions - centre, wrenches)  # (p, 6)
+        return self.basis.split(wrench_object.ravel())
+
+    def step(
+        self,
+        object_position_desired,
+        object_rotation_desired,
+        hand_positions,
+        hand_rotations,
+        hand_wrenches,
+        object_acceleration_desired=None,
+    ) -> SymmetryOutput:
+        """Advance one control period.
+
+        Args:
+            object_position_desired: r_O^des at the *next* control instant [m] (3,); tracking
+                the next instant makes the law feed the reference velocity forward.
+            object_rotation_desired: R_O^des (3, 3).
+            hand_positions, hand_rotations, hand_wrenches: the measurements of :meth:`measure`.
+            object_acceleration_desired: optional (3,) for the M a_des feed-forward [m/s²].
+        """
+        if not self._ready:
+            raise RuntimeError("call SymmetryLaw.reset(hand_positions, hand_rotations) first")
+        cfg, p = self.config, self.p
+        r_des = as_finite_array(object_position_desired, (3,), "object_position_desired")
+        rot_des = check_rotation(object_rotation_desired, "object_rotation_desired")
+        applied, internal = self.measure(hand_positions, hand_rotations, hand_wrenches)
+
+        tips, tip_rotations = self._tips(self._hand_positions, self._hand_rotations)
+        tip_error = np.empty((p, 6))  # (6.83) per stick tip, angular part in {W}
+        tip_error[:, :3] = r_des - tips
+        tip_error[:, 3:] = so3_log_many(rot_des @ np.transpose(tip_rotations, (0, 2, 1)))
+        displacement_ai = self.basis.displacement_ai(cfg.position_gain * tip_error.ravel())
+        internal_error = internal - self.internal_desired
+        if cfg.force_control:  # (6.85), (6.86): internal rows under force control
+            displacement_ai[6:] = -self._force_gains * internal_error
+        sticks = self.basis.stick_displacements(displacement_ai).reshape(p, 6)  # (6.87)
+        self._limit(sticks)
+
+        new_tips = tips + sticks[:, :3]
+        new_tip_rotations = so3_exp_many(sticks[:, 3:]) @ tip_rotations
+        self._hand_rotations = new_tip_rotations @ np.transpose(
+            self.rotation_hand_object, (0, 2, 1)
+        )
+        self._hand_positions = new_tips - np.einsum(
+            "pij,pj->pi", self._hand_rotations, self.stick_hand
+        )
+        return SymmetryOutput(
+            hand_positions=self._hand_positions.copy(),
+            hand_rotations=self._hand_rotations.copy(),
+            wrench_applied=applied,
+            wrench_internal=internal,
+            internal_error=internal_error,
+            hand_wrench_feedforward=self.feedforward(object_acceleration_desired),
+        )
+
+    def _limit(self, sticks: np.ndarray) -> None:
+        """Scale each stick displacement down to the per-period bounds (in place)."""
+        cfg = self.config
+        for rows, bound in (
+            (slice(0, 3), cfg.max_step_translation),
+            (slice(3, 6), cfg.max_step_rotation),
+        ):
+            norms = np.linalg.norm(sticks[:, rows], axis=1)
+            scale = np.minimum(1.0, bound / np.maximum(norms, 1e-300))
+            sticks[:, rows] *= scale[:, None]
+
+    def feedforward(self, object_acceleration_desired=None) -> np.ndarray:
+        """(p, 6) hand-on-object wrenches in {H_j} realising F^A,des and F^I,des, (6.49)."""
+        applied_des = np.zeros(6)
+        applied_des[2] = self.object_mass * _GRAVITY
+        if object_acceleration_desired is not None:
+            acc = as_finite_array(object_acceleration_desired, (3,), "object_acceleration_desired")
+            applied_des[:3] += self.object_mass * acc
+        wrench_object = (
+            self.load_sharing @ applied_des + self.basis.V @ self.internal_desired
+        ).reshape(self.p, 6)
+        rot_t = np.transpose(self._hand_rotations, (0, 2, 1))
+        tips, _ = self._tips(self._hand_positions, self._hand_rotations)
+        offsets = self._hand_positions - tips  # from O to each hand
+        force_hand = np.einsum("pij,pj->pi", rot_t, wrench_object[:, :3])
+        moment_o = wrench_object[:, 3:] - np.cross(offsets, wrench_object[:, :3])
+        return np.concatenate([force_hand, np.einsum("pij,pj->pi", rot_t, moment_o)], axis=1)

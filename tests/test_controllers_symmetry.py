@@ -1,0 +1,130 @@
+"""Tests of the symmetry-type hybrid law on a grasp modelled by linear springs."""
+
+import numpy as np
+import pytest
+
+from coop_envs.controllers.symmetry import SymmetryConfig, SymmetryLaw, grasp_sticks
+from coop_envs.cooperation import team_basis
+from coop_envs.spatial import so3_exp, wrenches_to_point
+
+STIFFNESS = 2e4  # grasp stiffness [N/m]
+ROT_STIFFNESS = 500.0  # [N·m/rad]
+
+
+def two_robot_grasp():
+    """Hands of robots A (at −x, facing +x) and B (at +x, facing −x) on a 0.4 m box at O = 0."""
+    positions = np.array(
+        [[-0.2, -0.15, 0.0], [-0.2, 0.15, 0.0], [0.2, 0.15, 0.0], [0.2, -0.15, 0.0]]
+    )
+    rot_a = so3_exp([0.0, np.pi / 2, 0.0])  # hand z into the box (+x)
+    rot_b = so3_exp([0.0, -np.pi / 2, 0.0])
+    rotations = np.stack([rot_a, rot_a, rot_b, rot_b])
+    return positions, rotations
+
+
+def spring_wrenches(ref_pos, ref_rot, nominal_pos, nominal_rot, bias):
+    """Hand-on-object wrenches in {H}: springs from where each hand really is (reference plus a
+    calibration bias, e.g. a robot's base estimate being off) to its place on the fixed object."""
+    actual = ref_pos + bias
+    force_world = STIFFNESS * (actual - nominal_pos)
+    rotation_error = np.array(
+        [
+            so3_exp(np.zeros(3)) @ np.zeros(3)
+            + 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
+            for m in ref_rot @ np.transpose(nominal_rot, (0, 2, 1))
+        ]
+    )
+    moment_world = ROT_STIFFNESS * rotation_error
+    rot_t = np.transpose(ref_rot, (0, 2, 1))
+    return np.concatenate(
+        [np.einsum("pij,pj->pi", rot_t, force_world), np.einsum("pij,pj->pi", rot_t, moment_world)],
+        1,
+    )
+
+
+def run(force_control, steps=300, bias_b=0.01, setpoint=None):
+    positions, rotations = two_robot_grasp()
+    stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
+    basis = team_basis([2, 2], order="bottom_up")
+    config = SymmetryConfig(force_control=force_control, internal_setpoint=setpoint or {})
+    law = SymmetryLaw(basis, stick, rho, object_mass=5.0, config=config)
+    law.reset(positions, rotations)
+    bias = np.zeros((4, 3))
+    bias[2:, 0] = bias_b  # robot B believes its hands are 1 cm further in −x than they are
+    ref_pos, ref_rot = positions.copy(), rotations.copy()
+    history = []
+    for _ in range(steps):
+        wrenches = spring_wrenches(ref_pos, ref_rot, positions, rotations, bias)
+        out = law.step(np.zeros(3), np.eye(3), ref_pos + bias, ref_rot, wrenches)
+        ref_pos, ref_rot = out.hand_positions, out.hand_rotations
+        history.append(out)
+    return law, history
+
+
+def test_measure_recomposes_the_hand_wrenches():
+    positions, rotations = two_robot_grasp()
+    stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
+    basis = team_basis([2, 2], order="bottom_up")
+    law = SymmetryLaw(basis, stick, rho, object_mass=5.0)
+    wrenches = np.random.default_rng(0).normal(size=(4, 6))
+    applied, internal = law.measure(positions, rotations, wrenches)
+    recomposed = basis.compose(applied, internal).reshape(4, 6)
+    np.testing.assert_allclose(
+        recomposed, wrenches_to_point(rotations, positions, wrenches), atol=1e-12
+    )
+
+
+def test_force_control_removes_the_internal_force_of_a_calibration_bias():
+    # the internal moments couple with the forces through the hands' offsets from O (a pure
+    # x-squeeze by two hands at y = ±0.15 m is also an internal moment "12" about O), so the
+    # integral law takes a couple of thousand periods to settle every component
+    _, with_force = run(force_control=True, steps=2000)
+    _, position_only = run(force_control=False, steps=50)
+    ab = team_basis([2, 2], order="bottom_up").index("AB")
+    f_ab_force = with_force[-1].wrench_internal[6 * ab]
+    f_ab_position = position_only[-1].wrench_internal[6 * ab]
+    # robot B pulls away by 1 cm on a 2e4 N/m grasp: ½ (2 hands · 200 N) = 200 N with position only
+    assert f_ab_position == pytest.approx(200.0, rel=1e-6)
+    assert abs(f_ab_force) < 1e-3 * abs(f_ab_position)
+    assert np.abs(with_force[-1].internal_error).max() < 1e-2
+
+
+def test_internal_setpoint_is_reached_as_a_squeeze():
+    squeeze = {"AB": (-30.0, 0.0, 0.0, 0.0, 0.0, 0.0)}
+    _, history = run(force_control=True, bias_b=0.0, setpoint=squeeze, steps=2000)
+    ab = team_basis([2, 2], order="bottom_up").index("AB")
+    np.testing.assert_allclose(
+        history[-1].wrench_internal[6 * ab : 6 * ab + 6], squeeze["AB"], atol=1e-2
+    )
+
+
+def test_feedforward_carries_the_weight_equally_and_recomposes():
+    positions, rotations = two_robot_grasp()
+    stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
+    basis = team_basis([2, 2], order="bottom_up")
+    law = SymmetryLaw(basis, stick, rho, object_mass=5.0)
+    law.reset(positions, rotations)
+    feedforward = law.feedforward()
+    applied, internal = law.measure(positions, rotations, feedforward)
+    np.testing.assert_allclose(applied, [0, 0, 5.0 * 9.81, 0, 0, 0], atol=1e-9)
+    np.testing.assert_allclose(internal, 0.0, atol=1e-9)
+
+
+def test_bad_configuration_messages():
+    with pytest.raises(
+        ValueError, match=r"SymmetryConfig.position_gain must lie in \(0, 1\], got 0.0"
+    ):
+        SymmetryConfig(position_gain=0.0)
+    positions, rotations = two_robot_grasp()
+    stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
+    with pytest.raises(
+        ValueError, match=r"internal_setpoint names unknown internal wrenches \['XY'\]"
+    ):
+        SymmetryLaw(
+            team_basis([2, 2]), stick, rho, 5.0, SymmetryConfig(internal_setpoint={"XY": (0,) * 6})
+        )
+    law = SymmetryLaw(team_basis([2, 2]), stick, rho, 5.0)
+    with pytest.raises(
+        RuntimeError, match=r"call SymmetryLaw.reset\(hand_positions, hand_rotations\) first"
+    ):
+        law.step(np.zeros(3), np.eye(3), positions, rotations, np.zeros((4, 6)))
