@@ -211,6 +211,7 @@ class SymmetryLaw:
         hand_rotations,
         hand_wrenches,
         object_acceleration_desired=None,
+        internal_setpoint_offset=None,
     ) -> SymmetryOutput:
         """Advance one control period.
 
@@ -220,6 +221,8 @@ class SymmetryLaw:
             object_rotation_desired: R_O^des (3, 3).
             hand_positions, hand_rotations, hand_wrenches: the measurements of :meth:`measure`.
             object_acceleration_desired: optional (3,) for the M a_des feed-forward [m/s²].
+            internal_setpoint_offset: optional (6(p−1),) added to F^I,des for this period only
+                [N, N·m] (the learning agents' residual on the setpoint).
         """
         if not self._ready:
             raise RuntimeError("call SymmetryLaw.reset(hand_positions, hand_rotations) first")
@@ -233,7 +236,12 @@ class SymmetryLaw:
         tip_error[:, :3] = r_des - tips
         tip_error[:, 3:] = so3_log_many(rot_des @ np.transpose(tip_rotations, (0, 2, 1)))
         displacement_ai = self.basis.displacement_ai(cfg.position_gain * tip_error.ravel())
-        internal_error = internal - self.internal_desired
+        internal_desired = self.internal_desired
+        if internal_setpoint_offset is not None:
+            internal_desired = internal_desired + as_finite_array(
+                internal_setpoint_offset, (6 * (p - 1),), "internal_setpoint_offset"
+            )
+        internal_error = internal - internal_desired
         if cfg.force_control:  # (6.85), (6.86): internal rows under force control
             displacement_ai[6:] = -self._force_gains * internal_error
         sticks = self.basis.stick_displacements(displacement_ai).reshape(p, 6)  # (6.87)

@@ -1,0 +1,142 @@
+"""Plots of the carrying runs, in the layouts of the chapter's Figs. 6.25 and 6.28."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+__all__ = ["plot_comparison", "plot_internal_wrench", "plot_run", "plot_zmp_x"]
+
+_COMPONENTS = ("f_x [N]", "f_y [N]", "f_z [N]", "m_x [N·m]", "m_y [N·m]", "m_z [N·m]")
+
+
+def _between_robots_label(labels) -> str:
+    """The internal wrench between the two robots (AB), or the coarsest one for bigger teams."""
+    return "AB" if "AB" in labels else labels[0]
+
+
+def plot_internal_wrench(runs: dict, path: str | Path, label: str | None = None) -> Path:
+    """Fig. 6.25: the six components of one internal wrench over time, one line per run.
+
+    Args:
+        runs: ``{name: result}`` of :func:`baselines.evaluate.run_carry` with ``record=True``.
+    """
+    fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True)
+    for name, result in runs.items():
+        labels = result["internal_labels"]
+        chosen = label or _between_robots_label(labels)
+        j = labels.index(chosen)
+        t = result["series"]["t"][: len(result["series"]["internal"])]
+        wrench = result["series"]["internal"][:, 6 * j : 6 * j + 6]
+        for c, ax in enumerate(axes.flat):
+            ax.plot(t, wrench[:, c], lw=0.8, label=name)
+    for c, ax in enumerate(axes.flat):
+        ax.set_title(f"F^I_{chosen}: {_COMPONENTS[c]}", fontsize=9)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("t [s]")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def plot_zmp_x(runs: dict, path: str | Path, robot: int = 0) -> Path:
+    """Fig. 6.28: one robot's measured ZMP x with its support polygon's x bounds, per run."""
+    fig, axes = plt.subplots(len(runs), 1, figsize=(8, 2.6 * len(runs)), squeeze=False)
+    for ax, (name, result) in zip(axes[:, 0], runs.items(), strict=True):
+        s = result["series"]
+        t = s["t"]
+        ax.fill_between(
+            t,
+            s["zmp_bounds_x"][:, robot, 0],
+            s["zmp_bounds_x"][:, robot, 1],
+            color="0.85",
+            label="support polygon (x)",
+            step="mid",
+        )
+        ax.plot(t, s["zmp"][:, robot, 0], lw=0.8, label="ZMP x (ankle F/T)")
+        fell = result["robots_metrics"][robot]["time_of_fall_s"]
+        title = f"{name}: robot {'ABCD'[robot]}"
+        if fell is not None:
+            ax.axvline(fell, color="r", lw=1)
+            title += f" — falls at {fell:.2f} s"
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("x [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def plot_object_path(runs: dict, path: str | Path) -> Path:
+    """The object's x and y against the reference, per run."""
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3))
+    for name, result in runs.items():
+        s = result["series"]
+        axes[0].plot(s["t"], s["object"][:, 0], lw=0.9, label=name)
+        axes[1].plot(s["t"], s["object"][:, 1], lw=0.9, label=name)
+    first = next(iter(runs.values()))["series"]
+    axes[0].plot(first["t"], first["object_ref"][:, 0], "k--", lw=0.8, label="reference")
+    axes[1].plot(first["t"], first["object_ref"][:, 1], "k--", lw=0.8)
+    axes[0].set_ylabel("object x [m]")
+    axes[1].set_ylabel("object y [m]")
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def plot_run(result: dict, directory: str | Path) -> list[Path]:
+    """The three plots of one run."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    name = result["controller"]
+    runs = {name: result}
+    written = [
+        plot_internal_wrench(runs, out / f"internal_wrench_{name}.png"),
+        plot_object_path(runs, out / f"object_path_{name}.png"),
+    ]
+    for robot in range(result["robots"]):
+        written.append(plot_zmp_x(runs, out / f"zmp_x_{name}_robot{robot}.png", robot))
+    return written
+
+
+def plot_comparison(
+    n_robots: int, seed: int, speed: float, duration: float, directory: str | Path, **kwargs
+) -> list[Path]:
+    """Run the three controllers on one seed and write the comparison plots."""
+    from baselines.evaluate import run_carry
+
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = {
+        c: run_carry(n_robots, c, speed, duration, seed, record=True, **kwargs)
+        for c in ("symmetry", "position_only", "leader_follower")
+    }
+    return [
+        plot_internal_wrench(
+            {k: runs[k] for k in ("position_only", "symmetry")},
+            out / f"fig6_25_internal_wrench_{n_robots}robots.png",
+        ),
+        plot_zmp_x(
+            {k: runs[k] for k in ("leader_follower", "symmetry")},
+            out / f"fig6_28_zmp_x_{n_robots}robots.png",
+        ),
+        plot_object_path(runs, out / f"object_path_{n_robots}robots.png"),
+    ]

@@ -1,0 +1,430 @@
+"""Humanoids carrying one object together: the team controllers of §6.4.3–§6.4.6.
+
+Three controllers share one interface (:class:`CarryController`); each reads only what the robots
+read (encoders, IMU, ankle and wrist F/T — one :class:`~coop_envs.sim.sensors.SensorReading`
+slice per robot) and its own Pinocchio model:
+
+* ``"symmetry"`` (§6.4.5, Fig. 6.16): one central :class:`~coop_envs.controllers.symmetry.
+  SymmetryLaw` moves the team's hand references (object motion under position control along the
+  reference path, internal wrenches under force control to their setpoint); each robot's
+  footstep planner (§6.4.1) follows the ground projection of the mid-point between its reference
+  hands, and its walking controller (preview control, whole-body IK (6.89)) turns both into
+  joint targets. The object's weight, shared by the load-sharing coefficients (6.48), is fed
+  forward into each robot's inverse dynamics.
+* ``"position_only"``: the same with S = 0 — the ablation of Fig. 6.25.
+* ``"leader_follower"`` (§6.4.4): the leader walks at the commanded velocity with its arms under
+  impedance control about their nominal pose; each follower's arms are under damping control and
+  its steps come from the PD law (6.90) on the displacement of its hands from neutral, which
+  sets the target of its on-line footstep planner.
+
+The object reference is a straight line along +x at ``speed``, starting ``start_time`` after
+the first period, with the orientation of the grasp.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from coop_envs._validation import as_finite_array
+from coop_envs.controllers.leader_follower import (
+    ArmDampingLaw,
+    ArmImpedanceLaw,
+    DampingConfig,
+    ImpedanceConfig,
+    hand_wrench_world,
+)
+from coop_envs.controllers.symmetry import SymmetryConfig, SymmetryLaw, grasp_sticks
+from coop_envs.controllers.walking import (
+    WalkingCommand,
+    WalkingController,
+    WalkingControllerConfig,
+    WalkingOutput,
+)
+from coop_envs.cooperation import InternalWrenchBasis, team_basis
+from coop_envs.robot.ik import Pose
+from coop_envs.robot.model import HumanoidModel
+from coop_envs.spatial import so3_exp
+from coop_envs.walking.planner import reference_pose_from_hands
+
+__all__ = [
+    "CONTROLLERS",
+    "CarryConfig",
+    "CarryController",
+    "CarryDiagnostics",
+    "RobotReading",
+    "TeamResidual",
+    "carry_basis",
+]
+
+CONTROLLERS = ("symmetry", "position_only", "leader_follower")
+_GRAVITY = 9.81
+
+
+class RobotReading(NamedTuple):
+    """One robot's slice of a sensor read-out (what :class:`WalkingController` needs, plus the
+    hand wrenches for the team law)."""
+
+    joint_pos: np.ndarray  # (28,)
+    joint_vel: np.ndarray  # (28,)
+    imu_quat: np.ndarray  # (4,) w-x-y-z
+    imu_gyro: np.ndarray  # (3,)
+    ground_wrench: np.ndarray  # (2, 6) ground on foot, F/T frame
+    hand_wrench: np.ndarray  # (2, 6) hand on object, grasp frame
+
+
+class TeamResidual(NamedTuple):
+    """Residuals added to what the analytic controller commands this period (the agents'
+    actions, already scaled to physical units). Any field may be None (no residual).
+
+    Attributes:
+        hand_offsets: (p, 6) ``[δr; δφ]`` in {W} applied to each hand's reference pose before
+            the IK [m, rad]: position added, rotation ``exp(δφ)`` applied on the left. Not fed
+            back into the team law's state.
+        footstep_offsets: (n, 3) ``[Δx, Δy, Δψ]`` composed onto each robot's footstep-planner
+            reference pose, in that reference's own frame [m, m, rad]. The leader of
+            leader–follower walks by velocity instead: it gets Δx and Δψ per single-support
+            duration added to its forward speed and yaw rate.
+        internal_setpoint_offsets: (n, 6) added to F^I,des of each robot's own arm-pair
+            internal wrench (F12 for robot A, F34 for B, …) [N, N·m]; ignored by
+            leader–follower, which has no internal-wrench setpoint.
+    """
+
+    hand_offsets: np.ndarray | None = None
+    footstep_offsets: np.ndarray | None = None
+    internal_setpoint_offsets: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class CarryConfig:
+    """The team controller.
+
+    Attributes:
+        controller: one of :data:`CONTROLLERS`.
+        speed: object reference speed along +x [m/s].
+        start_time: the reference starts moving this long after the first period [s].
+        symmetry: gains of the symmetry-type law (``force_control`` is overridden by
+            ``controller``).
+        walking: each robot's walking controller.
+        leader: index of the leader robot (leader–follower only).
+        impedance: the leader's arm impedance.
+        damping: the followers' arm damping.
+        step_gain: K_Pstep of (6.90) [–]; step_damping: K_Dstep [s].
+    """
+
+    controller: str = "symmetry"
+    speed: float = 0.1
+    start_time: float = 1.0
+    symmetry: SymmetryConfig = field(default_factory=SymmetryConfig)
+    walking: WalkingControllerConfig = field(default_factory=WalkingControllerConfig)
+    leader: int = 0
+    impedance: ImpedanceConfig = field(default_factory=ImpedanceConfig)
+    damping: DampingConfig = field(default_factory=DampingConfig)
+    step_gain: float = 1.0
+    step_damping: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise ValueError(
+                f"controller must be one of {list(CONTROLLERS)}, got {self.controller!r}"
+            )
+        if not (math.isfinite(self.speed) and abs(self.speed) <= 0.5):
+            raise ValueError(f"speed must be a finite |v| ≤ 0.5 m/s, got {self.speed}")
+        if not (math.isfinite(self.start_time) and self.start_time >= 0.0):
+            raise ValueError(f"start_time must be ≥ 0 s, got {self.start_time}")
+        for name in ("step_gain", "step_damping"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be finite and ≥ 0, got {value}")
+
+
+class CarryDiagnostics(NamedTuple):
+    """The team's view of one period."""
+
+    time: float  # [s] since the first period
+    object_position_desired: np.ndarray  # (3,) [m]
+    wrench_applied: np.ndarray  # (6,) F^A measured at O [N, N·m]
+    wrench_internal: np.ndarray  # (6(p−1),) F^I measured, in the basis' label order
+    internal_error: np.ndarray  # (6(p−1),) F^I − F^I,des
+    hand_positions_reference: np.ndarray  # (p, 3)
+    walking: tuple  # per robot WalkingDiagnostics
+
+
+def carry_basis(n_robots: int) -> InternalWrenchBasis:
+    """The team's internal-wrench basis: (6.72) for two humanoids (F12, F34, FAB), (6.78) for
+    four (F(AB)(CD), FAB, FCD, F12, F34, F56, F78)."""
+    order = "bottom_up" if n_robots == 2 else "top_down"
+    return team_basis([2] * n_robots, order=order)
+
+
+def _planar_compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Planar poses ``[x, y, ψ]``: a ∘ b."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return np.array([a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2]])
+
+
+def _planar_inverse(a: np.ndarray) -> np.ndarray:
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return np.array([-c * a[0] - s * a[1], s * a[0] - c * a[1], -a[2]])
+
+
+class CarryController:
+    """The team controller (module docstring).
+
+    Args:
+        model: the robots' Pinocchio model (all robots share it).
+        feet_poses: (n, 2, 3) planar sole poses ``[x, y, ψ]`` of each robot at the start (its
+            initial localisation), rows right, left.
+        hand_poses: ``(positions (n, 2, 3), rotations (n, 2, 3, 3))`` of the grasp frames at the
+            start (the grasp plan), in {W}.
+        object_position, object_rotation: the object's pose at the start (perception) in {W}.
+        object_mass: M_O [kg] (known or estimated from the wrist F/T).
+        config: the team controller's configuration.
+    """
+
+    def __init__(
+        self,
+        model: HumanoidModel,
+        feet_poses,
+        hand_poses,
+        object_position,
+        object_rotation,
+        object_mass: float,
+        config: CarryConfig | None = None,
+    ) -> None:
+        self.config = CarryConfig() if config is None else config
+        cfg = self.config
+        feet = as_finite_array(feet_poses, (None, 2, 3), "feet_poses")
+        n = feet.shape[0]
+        if n < 2:
+            raise ValueError(f"a carrying team needs at least 2 robots, got {n}")
+        if cfg.controller == "leader_follower" and not 0 <= cfg.leader < n:
+            raise ValueError(f"leader must be a robot index in [0, {n}), got {cfg.leader}")
+        hand_positions = as_finite_array(hand_poses[0], (n, 2, 3), "hand_poses[0]")
+        hand_rotations = as_finite_array(hand_poses[1], (n, 2, 3, 3), "hand_poses[1]")
+        self.n = n
+        self.p = 2 * n
+        self.period = cfg.walking.period
+        self.object_position0 = as_finite_array(object_position, (3,), "object_position").copy()
+        self.object_rotation0 = np.asarray(object_rotation, dtype=float).copy()
+        self.object_mass = float(object_mass)
+        self.basis = carry_basis(n)
+        self._own_pair = [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(n)]
+        self.walkers = [WalkingController(model, feet[i], cfg.walking) for i in range(n)]
+        positions = hand_positions.reshape(self.p, 3)
+        rotations = hand_rotations.reshape(self.p, 3, 3)
+        self.hand_positions0 = positions.copy()
+        self.hand_rotations0 = rotations.copy()
+        sticks, rho = grasp_sticks(positions, rotations, self.object_position0, object_rotation)
+        symmetry = SymmetryConfig(
+            **{**cfg.symmetry.__dict__, "force_control": cfg.controller == "symmetry"}
+        )
+        self.law = SymmetryLaw(self.basis, sticks, rho, self.object_mass, symmetry)
+        self.law.reset(positions, rotations)
+        # the planner's reference frame sits at the mid-feet; keep its pose relative to the
+        # hands' mid-point frame at the grasp (§6.4.1: targets from the hands' mid-point)
+        self._feet_from_hands = []
+        for i in range(n):
+            hands = reference_pose_from_hands(positions[2 * i], positions[2 * i + 1])
+            middle = 0.5 * (feet[i, 0, :2] + feet[i, 1, :2])
+            heading = feet[i, 0, 2] + 0.5 * (feet[i, 1, 2] - feet[i, 0, 2])
+            self._feet_from_hands.append(
+                _planar_compose(_planar_inverse(hands), np.array([*middle, heading]))
+            )
+        self._impedance = ArmImpedanceLaw(2, cfg.impedance)
+        self._damping = [ArmDampingLaw(2, cfg.damping) for _ in range(n)]
+        self._lf_hands = positions.copy()  # world hand references of the leader–follower mode
+        self._com0: list[np.ndarray | None] = [None] * n
+        self._com_last: list[np.ndarray | None] = [None] * n
+        self._step_error_prev = np.zeros((n, 3))
+        self._time = 0.0
+
+    # ------------------------------------------------------------------ references
+    def object_reference(self, t: float) -> np.ndarray:
+        """r_O^des(t) [m]: the straight path along +x."""
+        travel = self.config.speed * max(0.0, t - self.config.start_time)
+        return self.object_position0 + np.array([travel, 0.0, 0.0])
+
+    def _feet_reference(self, i: int, right: np.ndarray, left: np.ndarray) -> np.ndarray:
+        hands = reference_pose_from_hands(right, left)
+        return _planar_compose(hands, self._feet_from_hands[i])
+
+    # ------------------------------------------------------------------ one period
+    def _check_residual(self, residual: TeamResidual | None) -> TeamResidual:
+        if residual is None:
+            return TeamResidual()
+        n, p = self.n, self.p
+        hand = residual.hand_offsets
+        feet = residual.footstep_offsets
+        internal = residual.internal_setpoint_offsets
+        return TeamResidual(
+            None if hand is None else as_finite_array(hand, (p, 6), "hand_offsets"),
+            None if feet is None else as_finite_array(feet, (n, 3), "footstep_offsets"),
+            None
+            if internal is None
+            else as_finite_array(internal, (n, 6), "internal_setpoint_offsets"),
+        )
+
+    def _internal_offset(self, internal: np.ndarray | None) -> np.ndarray | None:
+        if internal is None:
+            return None
+        offset = np.zeros(6 * (self.p - 1))
+        for i in range(self.n):
+            j = self._own_pair[i]
+            offset[6 * j : 6 * j + 6] = internal[i]
+        return offset
+
+    def _hand_pose(self, position, rotation, hand: int, residual: TeamResidual) -> Pose:
+        if residual.hand_offsets is None:
+            return Pose(position, rotation)
+        offset = residual.hand_offsets[hand]
+        return Pose(position + offset[:3], so3_exp(offset[3:]) @ rotation)
+
+    @staticmethod
+    def _offset_reference(reference: np.ndarray, i: int, residual: TeamResidual) -> np.ndarray:
+        if residual.footstep_offsets is None:
+            return reference
+        return _planar_compose(reference, residual.footstep_offsets[i])
+
+    def step(
+        self, readings: list[RobotReading], residual: TeamResidual | None = None
+    ) -> tuple[list[WalkingOutput], CarryDiagnostics]:
+        """One control period of the whole team from its robots' readings.
+
+        Args:
+            readings: one :class:`RobotReading` per robot.
+            residual: optional residuals on the analytic commands (:class:`TeamResidual`);
+                None or all-None fields reproduce the analytic controller exactly.
+        """
+        if len(readings) != self.n:
+            raise ValueError(f"expected {self.n} robot readings, got {len(readings)}")
+        residual = self._check_residual(residual)
+        hand_wrenches = np.concatenate(
+            [as_finite_array(r.hand_wrench, (2, 6), "hand_wrench") for r in readings]
+        )  # (p, 6) hand on object, in {H_j}
+        t_next = self._time + self.period
+        r_des = self.object_reference(t_next)
+        if self.config.controller == "leader_follower":
+            outputs, reference = self._step_leader_follower(readings, hand_wrenches, residual)
+            applied, internal = self.law.measure(reference, self.hand_rotations0, hand_wrenches)
+            internal_error = internal - self.law.internal_desired
+        else:
+            ref_pos, ref_rot = self.law.hand_references
+            law = self.law.step(
+                r_des,
+                self.object_rotation0,
+                ref_pos,
+                ref_rot,
+                hand_wrenches,
+                internal_setpoint_offset=self._internal_offset(residual.internal_setpoint_offsets),
+            )
+            applied, internal, internal_error = (
+                law.wrench_applied,
+                law.wrench_internal,
+                law.internal_error,
+            )
+            reference = law.hand_positions
+            env_on_hands = -hand_wrench_world(law.hand_rotations, law.hand_wrench_feedforward)
+            outputs = []
+            for i, walker in enumerate(self.walkers):
+                right, left = 2 * i, 2 * i + 1
+                reference_pose = self._feet_reference(
+                    i, law.hand_positions[right], law.hand_positions[left]
+                )
+                command = WalkingCommand(
+                    base_velocity=None,
+                    reference_pose=self._offset_reference(reference_pose, i, residual),
+                    hand_targets=(
+                        self._hand_pose(
+                            law.hand_positions[right], law.hand_rotations[right], right, residual
+                        ),
+                        self._hand_pose(
+                            law.hand_positions[left], law.hand_rotations[left], left, residual
+                        ),
+                    ),
+                    hand_wrenches=env_on_hands[right : left + 1],
+                )
+                outputs.append(walker.step(readings[i], command))
+        self._time = t_next
+        diagnostics = CarryDiagnostics(
+            time=self._time,
+            object_position_desired=r_des,
+            wrench_applied=applied,
+            wrench_internal=internal,
+            internal_error=internal_error,
+            hand_positions_reference=np.asarray(reference).copy(),
+            walking=tuple(o.diagnostics for o in outputs),
+        )
+        return outputs, diagnostics
+
+    def _step_leader_follower(self, readings, hand_wrenches, residual: TeamResidual):
+        cfg = self.config
+        weight_share = np.zeros(6)
+        weight_share[2] = self.object_mass * _GRAVITY / self.p  # hand on object, {W}
+        error = hand_wrench_world(self.hand_rotations0, hand_wrenches) - weight_share  # (p, 6)
+        outputs = []
+        for i, walker in enumerate(self.walkers):
+            rows = slice(2 * i, 2 * i + 2)
+            moved = np.zeros(3)  # the body's planned travel since the start (planned CoM)
+            if self._com0[i] is not None:
+                moved[:2] = self._com_last[i][:2] - self._com0[i][:2]
+            nominal = self.hand_positions0[rows] + moved  # hands carried with the body
+            if i == cfg.leader:
+                offsets = self._impedance.step(error[rows])
+                self._lf_hands[rows] = nominal + offsets.translation
+                heading = float(walker.initial_feet[0, 2])
+                moving = self._time + self.period > cfg.start_time
+                velocity = (cfg.speed * math.cos(heading), 0.0) if moving else (0.0, 0.0)
+                rotations = offsets.rotation @ self.hand_rotations0[rows]
+                if residual.footstep_offsets is not None:  # the leader walks by velocity
+                    velocity = (
+                        velocity[0] + residual.footstep_offsets[i, 0] / cfg.walking.single_support,
+                        residual.footstep_offsets[i, 2] / cfg.walking.single_support,
+                    )
+                command = WalkingCommand(
+                    base_velocity=velocity,
+                    hand_targets=(
+                        self._hand_pose(self._lf_hands[2 * i], rotations[0], 2 * i, residual),
+                        self._hand_pose(
+                            self._lf_hands[2 * i + 1], rotations[1], 2 * i + 1, residual
+                        ),
+                    ),
+                    hand_wrenches=-np.tile(weight_share, (2, 1)),
+                )
+            else:
+                hands = self._lf_hands[rows] - self.period * error[rows, :3] / cfg.damping.damping
+                offset = hands - nominal  # ΔX of (6.90), per hand, bounded by the arms' reach
+                norms = np.linalg.norm(offset, axis=1, keepdims=True)
+                offset *= np.minimum(1.0, cfg.damping.max_offset / np.maximum(norms, 1e-300))
+                self._lf_hands[rows] = nominal + offset
+                delta = offset.mean(axis=0)  # the hands' mid-point displacement
+                rate = (delta - self._step_error_prev[i]) / self.period
+                self._step_error_prev[i] = delta
+                step = cfg.step_gain * delta + cfg.step_damping * rate  # (6.90), planar part
+                neutral = self._feet_reference(i, nominal[0], nominal[1])
+                reference_pose = neutral + np.array([step[0], step[1], 0.0])
+                command = WalkingCommand(
+                    base_velocity=None,
+                    reference_pose=self._offset_reference(reference_pose, i, residual),
+                    hand_targets=(
+                        self._hand_pose(
+                            self._lf_hands[2 * i], self.hand_rotations0[2 * i], 2 * i, residual
+                        ),
+                        self._hand_pose(
+                            self._lf_hands[2 * i + 1],
+                            self.hand_rotations0[2 * i + 1],
+                            2 * i + 1,
+                            residual,
+                        ),
+                    ),
+                    hand_wrenches=-np.tile(weight_share, (2, 1)),
+                )
+            output = walker.step(readings[i], command)
+            self._com_last[i] = output.diagnostics.com_planned.copy()
+            if self._com0[i] is None:
+                self._com0[i] = self._com_last[i].copy()
+            outputs.append(output)
+        return outputs, self._lf_hands.copy()
