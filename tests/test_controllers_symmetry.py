@@ -46,7 +46,12 @@ def run(force_control, steps=300, bias_b=0.01, setpoint=None):
     positions, rotations = two_robot_grasp()
     stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
     basis = team_basis([2, 2], order="bottom_up")
-    config = SymmetryConfig(force_control=force_control, internal_setpoint=setpoint or {})
+    config = SymmetryConfig(  # gains for this soft spring model (k K_F = 0.04 per period)
+        force_gain=2e-6,
+        moment_gain=5e-5,
+        force_control=force_control,
+        internal_setpoint=setpoint or {},
+    )
     law = SymmetryLaw(basis, stick, rho, object_mass=5.0, config=config)
     law.reset(positions, rotations)
     bias = np.zeros((4, 3))

@@ -53,7 +53,10 @@ class SymmetryConfig:
     """Gains, selection and setpoints of the symmetry-type law.
 
     Attributes:
-        force_gain: K_F for the internal *force* rows of (6.85) [m/N per control period].
+        force_gain: K_F for the internal *force* rows of (6.85) [m/N per control period]. The
+            default is a fifth of the measured stability limit of two HRP-2-class robots welded
+            to the box at a 5 ms period (2e-6 m/N oscillates at the Nyquist rate: the vertical
+            grasp stiffness through the stiff arm servos is of the order of 1e6 N/m).
         moment_gain: K_F for the internal *moment* rows [rad/(N·m) per control period].
         position_gain: the fraction of the object pose error of the reference sticks corrected
             per control period, in (0, 1]; 1 is (6.83) as printed (dead-beat on the reference).
@@ -67,8 +70,8 @@ class SymmetryConfig:
         max_step_rotation: the same for the rotation [rad].
     """
 
-    force_gain: float = 2e-6
-    moment_gain: float = 5e-5
+    force_gain: float = 4e-7
+    moment_gain: float = 1e-5
     position_gain: float = 1.0
     force_control: bool = True
     internal_setpoint: Mapping[str, Sequence[float]] = field(default_factory=dict)
