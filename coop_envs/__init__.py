@@ -8,3 +8,22 @@ model and whole-body IK, §6.4.2) and :mod:`coop_envs.sim` (the MuJoCo scene).
 """
 
 __version__ = "0.1.0"
+
+
+def _register() -> None:
+    """Register the Gymnasium ids by entry-point string (nothing heavy is imported here)."""
+    try:
+        import gymnasium
+    except ImportError:  # pragma: no cover - gymnasium is a dependency
+        return
+    for env_id, n_robots in (("coop_envs/CoopCarry-v0", 2), ("coop_envs/CoopCarry4-v0", 4)):
+        if env_id not in gymnasium.registry:
+            gymnasium.register(
+                id=env_id,
+                entry_point="coop_envs.envs.gym_env:CoopCarryEnv",
+                kwargs={"n_robots": n_robots},
+                disable_env_checker=False,
+            )
+
+
+_register()

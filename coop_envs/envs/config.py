@@ -1,0 +1,303 @@
+"""Configuration of the carrying environment: one frozen dataclass, validated at construction.
+
+Every keyword argument of :func:`coop_envs.carry_v0.parallel_env` and of the Gymnasium ids is a
+field of :class:`EnvConfig`; invalid combinations raise :class:`EnvConfigError` with a message
+that says what was wrong and what would be valid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
+from coop_envs.sim.scene import ConfigError, SceneConfig
+
+__all__ = [
+    "ACTION_SIZE",
+    "HOLD_MODES",
+    "OUT_OF_RANGE",
+    "RENDER_MODES",
+    "EnvConfig",
+    "EnvConfigError",
+]
+
+ACTION_SIZE = 21  # per agent: 2 hands × 6D stick residual + (Δx, Δy, Δψ) + its 6D internal wrench
+HOLD_MODES = ("hold", "interpolate")
+OUT_OF_RANGE = ("clip", "error")
+RENDER_MODES = ("human", "rgb_array")
+
+
+class EnvConfigError(ValueError):
+    """An :class:`EnvConfig` field is invalid; the message says which and what would be valid."""
+
+
+def _integer_ratio(upper: float, lower: float) -> int | None:
+    ratio = upper / lower
+    n = round(ratio)
+    return n if n >= 1 and abs(ratio - n) <= 1e-9 * ratio else None
+
+
+def _range(value, name: str, low: float = -math.inf) -> tuple[float, float]:
+    pair = tuple(float(v) for v in value)
+    if len(pair) != 2 or not all(math.isfinite(v) for v in pair) or not low <= pair[0] <= pair[1]:
+        raise EnvConfigError(
+            f"{name} must be 2 finite numbers (low, high) with {low:g} ≤ low ≤ high, got {value}"
+        )
+    return pair
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """The carrying task, its timing, action scaling, reward, termination and randomisation.
+
+    Task and physics:
+        n_robots: 2 (facing each other) or 4 (two such pairs side by side).
+        controller: the analytic team controller the residual acts on, one of
+            ``"symmetry"``, ``"position_only"``, ``"leader_follower"``.
+        robot: ``"hrp2_like"`` or ``"hoap2_like"``.
+        object_size: full box edges (x, y, z) [m]; None: the scene's default.
+        object_mass: nominal object mass [kg] (what the controller assumes); None: the scene's
+            default (2.5 kg per HRP-2).
+        speed: object reference speed along +x [m/s] (the path is the controller's straight
+            line along +x, starting ``start_time`` after the first period).
+        start_time: when the reference starts moving [s]; None: the team controller's own
+            (``carry_config.start_time``, or :class:`CarryConfig`'s default).
+        timestep: physics step [s].
+        control_period: the analytic controller's period [s], an integer multiple of
+            ``timestep`` (walking needs a few ms).
+        decision_period: the agents' period [s], an integer multiple of ``control_period``.
+        residual_mode: ``"hold"`` (zero-order hold of the residual over the decision period) or
+            ``"interpolate"`` (linear from the previous residual to the new one).
+        carry_config: gains of the team controller (its walking period is set to
+            ``control_period``); None: the defaults.
+
+    Action scaling (an action component of 1 means the bound):
+        hand_position_bound [m], hand_rotation_bound [rad], footstep_position_bound [m],
+        footstep_yaw_bound [rad], internal_force_bound [N], internal_moment_bound [N·m].
+        out_of_range: ``"clip"`` (finite components outside [−1, 1] are clipped) or ``"error"``
+            (they raise ``ValueError``). NaN/inf always raise.
+
+    Reward (weights multiply the unscaled terms of :mod:`coop_envs.envs.rewards`):
+        tracking_weight, internal_spike_weight, internal_rate_weight, zmp_margin_weight,
+        fall_weight, effort_weight; team_ratio in [0, 1]: each term that has an individual
+        version is ``(1 − team_ratio)·individual + team_ratio·team``.
+        tracking_scale: object position error at which the tracking term is e⁻¹ [m].
+        internal_deadband: internal-force error below which there is no penalty [N];
+        internal_scale: error above the dead band that costs 1 [N];
+        internal_rate_scale: rate of the internal-force error that costs 1 [N/s].
+        zmp_margin_cap: margin beyond which there is no more reward [m];
+        zmp_negative_slope: penalty per ``zmp_margin_cap`` of ZMP outside the polygon, which
+            saturates there [–].
+
+    Termination and truncation:
+        max_internal_force: the grasp is overloaded when any internal force ‖f^I‖ exceeds it [N]
+            (10 kN by default: today's analytic controller still shows kN transients).
+        fall_height_fraction, fall_tilt_limit: :class:`~coop_envs.metrics.FallCriterion`.
+        max_cycles: truncation after this many decision steps.
+
+    Randomisation at each reset (from the seed; draws in the order of
+    :func:`baselines.evaluate.run_carry` first, the extras after):
+        mass_factor_range: the real object mass is the nominal one times U(low, high).
+        push_force: a horizontal push on the object [N], for ``push_duration`` [s], in a random
+            direction at a random time in the middle third of the episode (``max_cycles``
+            decision periods); 0 disables it.
+        grasp_offset: each object-side grasp point moved by U(−a, a) per axis [m] (a firm grasp
+            made at a slightly wrong place: it loads the grasp with an internal wrench).
+        initial_joint_noise: each robot's joints moved by U(−a, a) [rad] (legs by two thirds
+            of it), the robot then re-grounded.
+
+    Rendering: render_mode: None, ``"human"`` or ``"rgb_array"``; render_width, render_height.
+    """
+
+    n_robots: int = 2
+    controller: str = "symmetry"
+    robot: str = "hrp2_like"
+    object_size: tuple[float, float, float] | None = None
+    object_mass: float | None = None
+    speed: float = 0.1
+    start_time: float | None = None
+    timestep: float = 0.001
+    control_period: float = 0.005
+    decision_period: float = 0.02
+    residual_mode: str = "hold"
+    carry_config: CarryConfig | None = None
+    hand_position_bound: float = 0.02
+    hand_rotation_bound: float = 0.05
+    footstep_position_bound: float = 0.05
+    footstep_yaw_bound: float = 0.1
+    internal_force_bound: float = 10.0
+    internal_moment_bound: float = 1.0
+    out_of_range: str = "clip"
+    tracking_weight: float = 1.0
+    internal_spike_weight: float = 1.0
+    internal_rate_weight: float = 0.1
+    zmp_margin_weight: float = 0.5
+    fall_weight: float = 10.0
+    effort_weight: float = 0.01
+    team_ratio: float = 0.5
+    tracking_scale: float = 0.05
+    internal_deadband: float = 20.0
+    internal_scale: float = 50.0
+    internal_rate_scale: float = 2000.0
+    zmp_margin_cap: float = 0.03
+    zmp_negative_slope: float = 10.0
+    max_internal_force: float = 10000.0
+    fall_height_fraction: float = 0.6
+    fall_tilt_limit: float = 0.7
+    max_cycles: int = 500
+    mass_factor_range: tuple[float, float] = (0.9, 1.1)
+    push_force: float = 20.0
+    push_duration: float = 0.1
+    grasp_offset: float = 0.0
+    initial_joint_noise: float = 0.0
+    render_mode: str | None = None
+    render_width: int = 640
+    render_height: int = 480
+    scene_config: SceneConfig = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise EnvConfigError(
+                f"controller must be one of {list(CONTROLLERS)}, got {self.controller!r}"
+            )
+        if self.n_robots not in (2, 4):
+            raise EnvConfigError(f"n_robots must be 2 or 4, got {self.n_robots!r}")
+        if self.object_mass is not None and not (
+            math.isfinite(self.object_mass) and self.object_mass > 0
+        ):
+            raise EnvConfigError(
+                f"object_mass must be a positive number of kg (or None), got {self.object_mass}"
+            )
+        for name in ("timestep", "control_period", "decision_period"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise EnvConfigError(f"{name} must be a positive number of seconds, got {value!r}")
+        for upper, lower in (("control_period", "timestep"), ("decision_period", "control_period")):
+            a, b = getattr(self, upper), getattr(self, lower)
+            if _integer_ratio(a, b) is None:
+                k = max(1, math.floor(a / b))
+                raise EnvConfigError(
+                    f"{upper} ({a} s) must be an integer multiple of {lower} ({b} s), "
+                    f"e.g. {k * b:.6g} s or {(k + 1) * b:.6g} s"
+                )
+        if self.residual_mode not in HOLD_MODES:
+            raise EnvConfigError(
+                f"residual_mode must be one of {list(HOLD_MODES)}, got {self.residual_mode!r}"
+            )
+        if self.out_of_range not in OUT_OF_RANGE:
+            raise EnvConfigError(
+                f"out_of_range must be one of {list(OUT_OF_RANGE)}, got {self.out_of_range!r}"
+            )
+        if self.render_mode is not None and self.render_mode not in RENDER_MODES:
+            raise EnvConfigError(
+                f"render_mode must be None or one of {list(RENDER_MODES)}, got {self.render_mode!r}"
+            )
+        if self.carry_config is not None and not isinstance(self.carry_config, CarryConfig):
+            raise EnvConfigError(
+                "carry_config must be a CarryConfig or None, got "
+                f"{type(self.carry_config).__name__}"
+            )
+        nonnegative = (
+            "hand_position_bound",
+            "hand_rotation_bound",
+            "footstep_position_bound",
+            "footstep_yaw_bound",
+            "internal_force_bound",
+            "internal_moment_bound",
+            "tracking_weight",
+            "internal_spike_weight",
+            "internal_rate_weight",
+            "zmp_margin_weight",
+            "fall_weight",
+            "effort_weight",
+            "internal_deadband",
+            "zmp_negative_slope",
+            "push_force",
+            "push_duration",
+            "grasp_offset",
+            "initial_joint_noise",
+        )
+        for name in nonnegative:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise EnvConfigError(f"{name} must be a finite number ≥ 0, got {value!r}")
+        positive = (
+            "tracking_scale",
+            "internal_scale",
+            "internal_rate_scale",
+            "zmp_margin_cap",
+            "max_internal_force",
+        )
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise EnvConfigError(f"{name} must be a finite number > 0, got {value!r}")
+        if not 0.0 <= self.team_ratio <= 1.0:
+            raise EnvConfigError(f"team_ratio must lie in [0, 1], got {self.team_ratio}")
+        if not 0.0 < self.fall_height_fraction < 1.0:
+            raise EnvConfigError(
+                f"fall_height_fraction must lie in (0, 1), got {self.fall_height_fraction}"
+            )
+        if not 0.0 < self.fall_tilt_limit <= math.pi / 2:
+            raise EnvConfigError(
+                f"fall_tilt_limit must lie in (0, π/2], got {self.fall_tilt_limit}"
+            )
+        if not (isinstance(self.max_cycles, int) and self.max_cycles >= 1):
+            raise EnvConfigError(f"max_cycles must be an integer ≥ 1, got {self.max_cycles!r}")
+        for name in ("render_width", "render_height"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise EnvConfigError(f"{name} must be an integer ≥ 1 pixel, got {value!r}")
+        object.__setattr__(
+            self, "mass_factor_range", _range(self.mass_factor_range, "mass_factor_range", 0.0)
+        )
+        if self.mass_factor_range[0] <= 0.0:
+            raise EnvConfigError(
+                f"mass_factor_range must be positive (a mass cannot be ≤ 0), got "
+                f"{self.mass_factor_range}"
+            )
+        if not (math.isfinite(self.speed) and abs(self.speed) <= 0.5):
+            raise EnvConfigError(f"speed must be a finite |v| ≤ 0.5 m/s, got {self.speed}")
+        if self.start_time is not None and not (
+            math.isfinite(self.start_time) and self.start_time >= 0
+        ):
+            raise EnvConfigError(f"start_time must be ≥ 0 s, got {self.start_time}")
+        try:
+            scene = SceneConfig(
+                n_robots=self.n_robots,
+                robot=self.robot,
+                object_size=self.object_size,
+                object_mass=self.object_mass,
+                timestep=self.timestep,
+                control_period=self.control_period,
+            )
+        except ConfigError as error:
+            raise EnvConfigError(str(error)) from error
+        object.__setattr__(self, "scene_config", scene)
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control period."""
+        return _integer_ratio(self.control_period, self.timestep)
+
+    @property
+    def periods_per_decision(self) -> int:
+        """Control periods per decision step."""
+        return _integer_ratio(self.decision_period, self.control_period)
+
+    @property
+    def episode_duration(self) -> float:
+        """``max_cycles`` decision periods [s]."""
+        return self.max_cycles * self.decision_period
+
+    @classmethod
+    def from_kwargs(cls, **kwargs) -> EnvConfig:
+        """An :class:`EnvConfig` from keyword arguments; unknown names raise a clear error."""
+        known = {f.name for f in fields(cls) if f.init}
+        unknown = sorted(set(kwargs) - known)
+        if unknown:
+            raise EnvConfigError(
+                f"unknown keyword argument(s) {unknown}; valid ones are {sorted(known)}"
+            )
+        return cls(**kwargs)

@@ -1,0 +1,426 @@
+"""The physics/task core of the carrying environment, indexed by robot (no PettingZoo import).
+
+:class:`CarryCore` owns the MuJoCo scene, the sensor read-out and the analytic team controller
+(:class:`~coop_envs.controllers.carry.CarryController`), and runs the reference loop of one
+control period (:meth:`CarryCore.control_step`) in the order of
+:func:`baselines.evaluate.run_carry`:
+
+1. the team controller reads the sensors averaged over the previous period's substeps and
+   returns each robot's servo commands (with the agents' residual, :class:`TeamResidual`);
+2. the commands go to ``data.ctrl``; the seeded push on the object is switched on or off;
+3. ``n_substeps`` physics steps, the read-out summed and averaged;
+4. instability check (NaN/inf in qpos/qacc, MuJoCo's bad-qacc/qpos/qvel/ctrl warnings:
+   MuJoCo otherwise resets silently);
+5. the metrics of DESIGN.md from :mod:`coop_envs.metrics` and :mod:`coop_envs.walking.support`:
+   the measured internal wrenches F^I (hand wrenches mapped to O with the true poses, (6.38),
+   split with the team basis, (6.65)), each robot's ZMP margin, falls.
+
+A decision step (:meth:`CarryCore.step`) runs ``periods_per_decision`` control periods with the
+residual held or interpolated and stops early when the episode ends. With zero residuals the
+core is the analytic baseline: the same trajectory as ``run_carry(..., controller=...)`` of the
+same seed when ``max_cycles · decision_period`` equals ``run_carry``'s ``duration``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from coop_envs.controllers.carry import (
+    CarryConfig,
+    CarryController,
+    CarryDiagnostics,
+    RobotReading,
+    TeamResidual,
+    carry_basis,
+)
+from coop_envs.envs.config import ACTION_SIZE, EnvConfig, EnvConfigError
+from coop_envs.metrics import FallCriterion, torso_tilt
+from coop_envs.robot import constants as C
+from coop_envs.robot.model import HumanoidModel
+from coop_envs.sim import Scene, SensorReadout
+from coop_envs.sim.scene import OBJECT_BODY, ConfigError
+from coop_envs.sim.sensors import SensorReading
+from coop_envs.sim.zmp import ZmpEstimate
+from coop_envs.spatial import wrenches_to_point
+from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
+
+__all__ = [
+    "CarryCore",
+    "CoreProfile",
+    "PeriodRecord",
+    "Perturbation",
+    "robot_readings",
+    "unstable_reason",
+]
+
+
+def robot_readings(reading: SensorReading, n: int) -> list[RobotReading]:
+    """Split a team read-out into the per-robot slices the team controller takes."""
+    return [
+        RobotReading(
+            reading.joint_pos[i],
+            reading.joint_vel[i],
+            reading.imu_quat[i],
+            reading.imu_gyro[i],
+            reading.ground_wrench[i],
+            reading.hand_wrench[i],
+        )
+        for i in range(n)
+    ]
+
+
+# MuJoCo resets the data silently after each of these (and counts it in data.warning)
+_INSTABILITY_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
+def unstable_reason(data: mujoco.MjData) -> str | None:
+    """Why the physics is no longer trustworthy, or None: NaN/inf in qpos or qacc, or a MuJoCo
+    bad-qacc/qpos/qvel/ctrl warning."""
+    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qacc))):
+        return "NaN or inf in qpos/qacc"
+    for w in _INSTABILITY_WARNINGS:
+        if data.warning[w].number > 0:
+            return f"MuJoCo warning {w.name}"
+    return None
+
+
+class Perturbation(NamedTuple):
+    """What the seed drew at a reset."""
+
+    mass_factor: float  # real object mass / nominal [–]
+    push_time: float  # [s]
+    push_angle: float  # [rad] direction of the push in the ground plane
+    grasp_offsets: np.ndarray  # (p, 3) object-side grasp point offsets in {O} [m]
+    joint_offsets: np.ndarray  # (n, 28) initial joint offsets [rad]
+
+
+class PeriodRecord(NamedTuple):
+    """One control period's outcome, measured at its end (``time``)."""
+
+    time: float  # [s] since the reset
+    diagnostics: CarryDiagnostics
+    unstable: str | None
+    internal: np.ndarray  # (6(p−1),) F^I measured, basis label order [N, N·m]
+    internal_error: np.ndarray  # (6(p−1),) F^I − F^I,des
+    zmp: ZmpEstimate | None  # None when unstable
+    margins: np.ndarray  # (n,) signed ZMP margin [m], NaN without a valid ZMP
+    soles: np.ndarray  # (n, 2, 3) ground-truth sole poses
+    object_reference: np.ndarray  # (3,) r_O^des at ``time``
+    fell: np.ndarray  # (n,) bool, cumulative since the reset
+
+
+class CoreProfile:
+    """Wall-clock totals of the core's components since the last :meth:`clear` [s]."""
+
+    COMPONENTS = (
+        "physics",
+        "controller",
+        "estimation",
+        "planner",
+        "preview",
+        "ik",
+        "dynamics",
+        "feedback",
+        "metrics",
+        "observation",
+        "reward",
+    )
+
+    def __init__(self) -> None:
+        self.clear()
+
+    def clear(self) -> None:
+        self.totals = dict.fromkeys(self.COMPONENTS, 0.0)
+        self.periods = 0
+        self.substeps = 0
+
+
+class CarryCore:
+    """Scene, sensors and team controller of one carrying episode (module docstring).
+
+    Args:
+        config: the environment configuration.
+        duration: the episode length that places the push [s]; None: ``config.episode_duration``.
+
+    Attributes set by :meth:`reset`: ``scene``, ``model``, ``data``, ``team``, ``perturbation``,
+    ``record`` (the last :class:`PeriodRecord`, or None right after the reset), ``time``.
+    """
+
+    def __init__(self, config: EnvConfig, duration: float | None = None) -> None:
+        self.config = config
+        self.n = config.n_robots
+        self.p = 2 * self.n
+        self.duration = config.episode_duration if duration is None else float(duration)
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"duration must be a positive number of seconds, got {duration}")
+        self.basis = carry_basis(self.n)
+        self.n_internal = 6 * (self.p - 1)
+        self.own_pair = np.array(
+            [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(self.n)]
+        )
+        self.humanoid = HumanoidModel(config.robot)
+        scene_config = config.scene_config
+        try:
+            nominal = Scene(scene_config)
+        except ConfigError as error:
+            raise EnvConfigError(str(error)) from error
+        self.nominal_mass = float(nominal.object_mass)
+        self.nq, self.nv = nominal.model.nq, nominal.model.nv
+        base = config.carry_config if config.carry_config is not None else CarryConfig()
+        walking = base.walking
+        if walking.period != config.control_period:
+            walking = type(walking)(**{**walking.__dict__, "period": config.control_period})
+        self.carry_config = CarryConfig(
+            **{
+                **base.__dict__,
+                "controller": config.controller,
+                "speed": config.speed,
+                "start_time": base.start_time if config.start_time is None else config.start_time,
+                "walking": walking,
+            }
+        )
+        self.fall = FallCriterion(config.fall_height_fraction, config.fall_tilt_limit)
+        self.profile = CoreProfile()
+        self.scene: Scene | None = None
+        self.record: PeriodRecord | None = None
+
+    # ------------------------------------------------------------------ reset
+    def _draw(self, rng: np.random.Generator) -> Perturbation:
+        cfg = self.config
+        # the first three draws in run_carry's order: a zero-residual episode is its baseline
+        mass_factor = float(rng.uniform(*cfg.mass_factor_range))
+        push_time = float(rng.uniform(self.duration / 3, 2 * self.duration / 3))
+        push_angle = float(rng.uniform(-math.pi, math.pi))
+        grasp = np.zeros((self.p, 3))
+        if cfg.grasp_offset > 0:
+            grasp = rng.uniform(-cfg.grasp_offset, cfg.grasp_offset, (self.p, 3))
+        joints = np.zeros((self.n, C.NUM_ACTUATED))
+        if cfg.initial_joint_noise > 0:
+            joints = rng.uniform(-1.0, 1.0, (self.n, C.NUM_ACTUATED)) * cfg.initial_joint_noise
+            joints[:, :12] *= 2.0 / 3.0  # legs: the feet must stay flat enough to stand
+        return Perturbation(mass_factor, push_time, push_angle, grasp, joints)
+
+    def _apply_initial_perturbation(self, perturbation: Perturbation) -> None:
+        scene, model, data = self.scene, self.model, self.data
+        if np.any(perturbation.grasp_offsets):
+            for i in range(self.n):
+                for k, side in enumerate(C.SIDES):
+                    site = model.site(f"object_grasp_{i}_{side}").id
+                    model.site_pos[site] += perturbation.grasp_offsets[2 * i + k]
+        if np.any(perturbation.joint_offsets):
+            for i, index in enumerate(scene.robots):
+                start = index.qpos.start + 7
+                data.qpos[start : index.qpos.stop] += perturbation.joint_offsets[i]
+                mujoco.mj_kinematics(model, data)
+                lowest = np.inf
+                for geom in index.sole_geoms:
+                    half = model.geom_size[geom]
+                    corners = np.array([[sx, sy, -1.0] for sx in (-1, 1) for sy in (-1, 1)]) * half
+                    world = data.geom_xpos[geom] + corners @ data.geom_xmat[geom].reshape(3, 3).T
+                    lowest = min(lowest, float(world[:, 2].min()))
+                data.qpos[index.qpos.start + 2] -= lowest
+        if np.any(perturbation.grasp_offsets) or np.any(perturbation.joint_offsets):
+            mujoco.mj_forward(model, data)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start a new episode: scene with the drawn object mass, perturbations, controller."""
+        cfg = self.config
+        perturbation = self._draw(rng)
+        mass = self.nominal_mass * perturbation.mass_factor
+        scene_config = type(cfg.scene_config)(**{**cfg.scene_config.__dict__, "object_mass": mass})
+        self.scene = scene = Scene(scene_config)
+        self.model = model = scene.model
+        self.data = data = scene.make_data("grasp")
+        self._apply_initial_perturbation(perturbation)
+        self.perturbation = perturbation
+        self.readout = SensorReadout(scene)
+        self.object_body = obj = model.body(OBJECT_BODY).id
+        n = self.n
+        self.soles_index = np.stack([r.sole_sites for r in scene.robots])  # (n, 2)
+        feet0 = self.sole_poses()
+        self.grasp_sites = np.stack([r.grasp_sites for r in scene.robots])  # (n, 2)
+        hands0 = (
+            data.site_xpos[self.grasp_sites].copy(),
+            data.site_xmat[self.grasp_sites].reshape(n, 2, 3, 3).copy(),
+        )
+        self.team = CarryController(
+            self.humanoid,
+            feet0,
+            hands0,
+            data.xpos[obj].copy(),
+            data.xmat[obj].reshape(3, 3).copy(),
+            self.nominal_mass,
+            self.carry_config,
+        )
+        self.internal_desired = self.team.law.internal_desired.copy()
+        push = cfg.push_force * np.array(
+            [math.cos(perturbation.push_angle), math.sin(perturbation.push_angle), 0.0]
+        )
+        self.push = push
+        self.waists = np.array([r.waist_body for r in scene.robots])
+        self.nominal_height = data.xpos[self.waists, 2].copy()
+        self.sole = SoleGeometry(*(2 * model.geom_size[scene.robots[0].sole_geoms[0], :2]))
+        self.object_rotation0 = data.xmat[obj].reshape(3, 3).copy()
+        self.object_position0 = data.xpos[obj].copy()
+        self.fell = np.zeros(n, dtype=bool)
+        self.reading = self.readout.read(data)
+        self.period_index = 0
+        self.time = 0.0
+        self.record = None
+        self.com = data.subtree_com[self.waists].copy()  # (n, 3) [m]
+        self.com_velocity = np.zeros((n, 3))
+
+    # ------------------------------------------------------------------ queries
+    def sole_poses(self) -> np.ndarray:
+        """(n, 2, 3) ground-truth planar sole poses ``[x, y, ψ]`` (rows right, left)."""
+        sites = self.soles_index
+        rot = self.data.site_xmat[sites].reshape(*sites.shape, 3, 3)
+        yaw = np.arctan2(rot[..., 1, 0], rot[..., 0, 0])
+        return np.concatenate([self.data.site_xpos[sites][..., :2], yaw[..., None]], axis=-1)
+
+    def push_on(self, t: float) -> bool:
+        """Whether the push acts during the period that starts at ``t``."""
+        start = self.perturbation.push_time
+        return self.config.push_force > 0 and start <= t < start + self.config.push_duration
+
+    def object_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """The object's linear and angular velocity in {W} [m/s, rad/s]."""
+        qvel = self.data.qvel[self.scene.object_qvel]
+        rotation = self.data.xmat[self.object_body].reshape(3, 3)
+        return qvel[:3].copy(), rotation @ qvel[3:]
+
+    # ------------------------------------------------------------------ one period
+    def control_step(self, residual: TeamResidual | None = None) -> PeriodRecord:
+        """One control period of the reference loop (module docstring, steps 1–5)."""
+        if self.scene is None:
+            raise RuntimeError("call reset() before control_step()")
+        model, data, n = self.model, self.data, self.n
+        obj = self.object_body
+        prof = self.profile.totals
+        period = self.config.control_period
+        n_sub = self.scene.n_substeps
+        t = self.period_index * period
+        w0 = time.perf_counter()
+        outputs, diag = self.team.step(robot_readings(self.reading, n), residual)
+        w1 = time.perf_counter()
+        prof["controller"] += w1 - w0
+        for o in outputs:
+            timings = o.diagnostics.timings
+            for name in ("estimation", "planner", "preview", "ik", "dynamics", "feedback"):
+                prof[name] += 1e-6 * getattr(timings, name)
+        for i, output in enumerate(outputs):
+            index = self.scene.robots[i]
+            data.ctrl[index.position_actuators] = output.q_des
+            data.ctrl[index.velocity_actuators] = output.qdot_des
+            data.ctrl[index.torque_actuators] = output.tau_ff
+        data.xfrc_applied[obj, :3] = self.push if self.push_on(t) else 0.0
+        w2 = time.perf_counter()
+        total = None
+        for _ in range(n_sub):
+            mujoco.mj_step(model, data)
+            sample = self.readout.read(data)
+            total = (
+                [f.copy() for f in sample]
+                if total is None
+                else [a + f for a, f in zip(total, sample, strict=True)]
+            )
+        self.reading = SensorReading(*(a / n_sub for a in total))
+        w3 = time.perf_counter()
+        prof["physics"] += w3 - w2
+        self.period_index += 1
+        self.time = t_end = self.period_index * period
+        reason = unstable_reason(data)
+        reference = self.team.object_reference(t_end)
+        if reason is not None:
+            nan = np.full(self.n_internal, np.nan)
+            self.record = PeriodRecord(
+                t_end,
+                diag,
+                reason,
+                nan,
+                nan,
+                None,
+                np.full(n, np.nan),
+                np.full((n, 2, 3), np.nan),
+                reference,
+                self.fell.copy(),
+            )
+            return self.record
+        grasp = self.grasp_sites
+        rotations = data.site_xmat[grasp].reshape(self.p, 3, 3)
+        positions = data.site_xpos[grasp].reshape(self.p, 3)
+        wrench_object = wrenches_to_point(
+            rotations, positions - data.xpos[obj], self.reading.hand_wrench.reshape(self.p, 6)
+        )
+        _, internal = self.basis.split(wrench_object.ravel())
+        zmp = self.readout.zmp(data, self.reading)
+        soles = self.sole_poses()
+        margins = np.full(n, np.nan)
+        for i in range(n):
+            if bool(zmp.valid[i]):
+                polygon = support_polygon(soles[i], zmp.in_contact[i], self.sole)
+                margins[i] = signed_distance(zmp.zmp[i, :2], polygon)
+            if not self.fell[i]:
+                waist = self.waists[i]
+                rot = data.xmat[waist].reshape(3, 3)
+                if self.fall.has_fallen(
+                    data.xpos[waist, 2], self.nominal_height[i], torso_tilt(rot)
+                ):
+                    self.fell[i] = True
+        com = data.subtree_com[self.waists]
+        self.com_velocity = (com - self.com) / period
+        self.com = com.copy()
+        self.record = PeriodRecord(
+            t_end,
+            diag,
+            None,
+            internal,
+            internal - self.internal_desired,
+            zmp,
+            margins,
+            soles,
+            reference,
+            self.fell.copy(),
+        )
+        prof["metrics"] += time.perf_counter() - w3
+        self.profile.periods += 1
+        self.profile.substeps += n_sub
+        return self.record
+
+    # ------------------------------------------------------------------ one decision step
+    def residual(self, scaled: np.ndarray) -> TeamResidual:
+        """A :class:`TeamResidual` from (n, 21) physical residuals (all-zero blocks → None, so a
+        zero action is the analytic controller bit for bit)."""
+        hands = scaled[:, :12].reshape(self.p, 6)
+        feet = scaled[:, 12:15]
+        internal = scaled[:, 15:ACTION_SIZE]
+        return TeamResidual(
+            hands if np.any(hands) else None,
+            feet if np.any(feet) else None,
+            internal if np.any(internal) else None,
+        )
+
+    def step(self, scaled: np.ndarray, previous: np.ndarray, done) -> list[PeriodRecord]:
+        """``periods_per_decision`` control periods with the (n, 21) physical residual
+        ``scaled`` held (or interpolated from ``previous``); stops after the first period for
+        which ``done(record)`` is true. Returns the periods run."""
+        m = self.config.periods_per_decision
+        interpolate = self.config.residual_mode == "interpolate"
+        records = []
+        for j in range(m):
+            value = previous + (j + 1) / m * (scaled - previous) if interpolate else scaled
+            record = self.control_step(self.residual(value))
+            records.append(record)
+            if done(record):
+                break
+        return records

@@ -1,0 +1,99 @@
+"""Reward terms of the carrying environment (MuJoCo Playground style: one line each, unscaled).
+
+Over one decision step (its control periods k, each ending with the metrics of
+:mod:`coop_envs.metrics`), agent i gets
+
+    r_i = Σ_term w_term · term_i,    term_i = (1 − β) · individual_i + β · team
+
+for the terms that have an individual version (β = ``team_ratio``), and the team value alone
+for ``tracking``. With e_r the object position error at the end of the step, e_f the internal-
+force error ‖f^I − f^I,des‖ (individual: the robot's own arm pair, e.g. F12 for robot 0; team:
+the largest over the basis' internal wrenches), m_i the robot's ZMP margin and a_i its action:
+
+=====================  ==============================================================  ==========
+term                   unscaled value                                                  team value
+=====================  ==============================================================  ==========
+``tracking``           exp(−(e_r / tracking_scale)²)                                   (team only)
+``internal_spike``     −max_k max(0, e_f,k − deadband) / internal_scale                worst pair
+``internal_rate``      −max_k |e_f,k − e_f,k−1| / (T_c · internal_rate_scale)          worst pair
+``zmp_margin``         min(m, cap)/cap for m ≥ 0, −slope·min(−m, cap)/cap below         mean
+                       (m = min_k m_k: the penalty saturates at −slope)
+``fall``               −1 if the robot fell, else 0                                    −1 if any
+``effort``             −mean(a_i²) (a_i the clipped action in [−1, 1]^21)              (individual)
+=====================  ==============================================================  ==========
+
+Every weighted term is reported as ``infos[agent]["reward_<term>"]``; they sum to the reward.
+A robot without a valid ZMP in the whole step (both feet unloaded) gets ``zmp_margin`` 0.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["TERMS", "RewardInput", "reward_terms"]
+
+TERMS = ("tracking", "internal_spike", "internal_rate", "zmp_margin", "fall", "effort")
+
+
+class RewardInput(NamedTuple):
+    """What the reward needs from one decision step."""
+
+    position_error: float  # e_r at the end of the step [m]
+    force_error: np.ndarray  # (K + 1, L) ‖f^I − f^I,des‖ per internal wrench [N]; row 0 is the
+    # previous step's last period (for the rate), rows 1… this step's periods
+    margins: np.ndarray  # (K, n) ZMP margins [m], NaN without a valid ZMP
+    fell: np.ndarray  # (n,) bool
+    actions: np.ndarray  # (n, 21) clipped actions
+
+
+def tracking(error: float, scale: float) -> float:
+    return float(np.exp(-((error / scale) ** 2)))
+
+
+def internal_spike(force_error: np.ndarray, deadband: float, scale: float) -> np.ndarray:
+    return -np.max(np.maximum(force_error - deadband, 0.0), axis=0) / scale
+
+
+def internal_rate(force_error: np.ndarray, period: float, scale: float) -> np.ndarray:
+    return -np.max(np.abs(np.diff(force_error, axis=0)), axis=0) / (period * scale)
+
+
+def zmp_margin(margin: np.ndarray, cap: float, slope: float) -> np.ndarray:
+    return np.where(margin >= 0, np.minimum(margin, cap), slope * np.maximum(margin, -cap)) / cap
+
+
+def fall(fell: np.ndarray) -> np.ndarray:
+    return -fell.astype(float)
+
+
+def effort(actions: np.ndarray) -> np.ndarray:
+    return -np.mean(actions**2, axis=1)
+
+
+def reward_terms(x: RewardInput, config, own_pair: np.ndarray) -> dict[str, np.ndarray]:
+    """Weighted terms, each (n,): ``{term: w_term · term_i}`` (module docstring)."""
+    c = config
+    beta = c.team_ratio
+    n = x.fell.shape[0]
+
+    def mix(individual: np.ndarray, team: float) -> np.ndarray:
+        return (1.0 - beta) * individual + beta * team
+
+    spike = internal_spike(x.force_error[1:], c.internal_deadband, c.internal_scale)  # (L,)
+    rate = internal_rate(x.force_error, c.control_period, c.internal_rate_scale)  # (L,)
+    worst = np.nanmin(np.where(np.isfinite(x.margins), x.margins, np.inf), axis=0)
+    margin = np.where(
+        np.isfinite(worst), zmp_margin(worst, c.zmp_margin_cap, c.zmp_negative_slope), 0.0
+    )
+    fell = fall(x.fell)
+    unscaled = {
+        "tracking": np.full(n, tracking(x.position_error, c.tracking_scale)),
+        "internal_spike": mix(spike[own_pair], float(spike.min())),
+        "internal_rate": mix(rate[own_pair], float(rate.min())),
+        "zmp_margin": mix(margin, float(margin.mean())),
+        "fall": mix(fell, float(fell.min())),
+        "effort": effort(x.actions),
+    }
+    return {k: getattr(c, f"{k}_weight") * v for k, v in unscaled.items()}

@@ -1,0 +1,64 @@
+"""EnvConfig: defaults, derived periods and the construction errors of invalid combinations."""
+
+import pytest
+
+from coop_envs.envs.config import EnvConfig, EnvConfigError
+
+
+def test_defaults_and_derived_periods():
+    cfg = EnvConfig()
+    assert cfg.substeps == 5
+    assert cfg.periods_per_decision == 4
+    assert cfg.episode_duration == pytest.approx(500 * 0.02)
+    assert cfg.scene_config.n_robots == 2
+
+
+def test_decision_period_not_a_multiple_of_control_period():
+    with pytest.raises(EnvConfigError) as error:
+        EnvConfig(decision_period=0.012)
+    assert str(error.value) == (
+        "decision_period (0.012 s) must be an integer multiple of control_period (0.005 s), "
+        "e.g. 0.01 s or 0.015 s"
+    )
+
+
+def test_control_period_not_a_multiple_of_timestep():
+    with pytest.raises(EnvConfigError, match=r"control_period \(0.0055 s\) must be an integer"):
+        EnvConfig(control_period=0.0055, decision_period=0.011)
+
+
+def test_negative_mass_and_unknown_controller():
+    with pytest.raises(EnvConfigError) as error:
+        EnvConfig(object_mass=-1.0)
+    assert str(error.value) == "object_mass must be a positive number of kg (or None), got -1.0"
+    with pytest.raises(EnvConfigError) as error:
+        EnvConfig(controller="pid")
+    assert str(error.value) == (
+        "controller must be one of ['symmetry', 'position_only', 'leader_follower'], got 'pid'"
+    )
+    with pytest.raises(EnvConfigError, match="mass_factor_range must be positive"):
+        EnvConfig(mass_factor_range=(0.0, 1.0))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"n_robots": 3}, "n_robots must be 2 or 4, got 3"),
+        ({"hand_position_bound": -0.1}, "hand_position_bound must be a finite number ≥ 0"),
+        ({"team_ratio": 1.5}, "team_ratio must lie in [0, 1], got 1.5"),
+        ({"max_cycles": 0}, "max_cycles must be an integer ≥ 1, got 0"),
+        ({"residual_mode": "spline"}, "residual_mode must be one of ['hold', 'interpolate']"),
+        ({"out_of_range": "wrap"}, "out_of_range must be one of ['clip', 'error']"),
+        ({"render_mode": "ansi"}, "render_mode must be None or one of ['human', 'rgb_array']"),
+        ({"speed": 2.0}, "speed must be a finite |v| ≤ 0.5 m/s, got 2.0"),
+    ],
+)
+def test_invalid_fields(kwargs, message):
+    with pytest.raises(EnvConfigError) as error:
+        EnvConfig(**kwargs)
+    assert str(error.value).startswith(message)
+
+
+def test_unknown_keyword():
+    with pytest.raises(EnvConfigError, match=r"unknown keyword argument\(s\) \['n_robot'\]"):
+        EnvConfig.from_kwargs(n_robot=2)

@@ -1,0 +1,126 @@
+"""CarryCore: the zero residual reproduces baselines.evaluate.run_carry bit for bit."""
+
+import numpy as np
+import pytest
+
+from baselines.evaluate import run_carry
+from coop_envs.carry_v0 import parallel_env
+from coop_envs.controllers.carry import TeamResidual
+from coop_envs.envs.config import EnvConfig, EnvConfigError
+from coop_envs.envs.core import CarryCore
+
+DURATION = 0.5  # [s], 100 control periods; the push (t in [1/3, 2/3] of it) falls inside
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    return run_carry(duration=DURATION, seed=3, record=True)
+
+
+@pytest.mark.parametrize("controller", ["position_only", "leader_follower"])
+def test_other_controllers_reproduce_run_carry(controller):
+    reference = run_carry(controller=controller, duration=0.1, seed=1, record=True)
+    core = CarryCore(EnvConfig(controller=controller, decision_period=0.005, max_cycles=20))
+    core.reset(np.random.default_rng(1))
+    internal = []
+    for _ in range(20):  # run_carry stops at the first fall (today's controllers may fall)
+        record = core.control_step(None)
+        internal.append(record.internal)
+        if record.fell.any():
+            break
+    assert bool(record.fell.any()) == reference["fell"]
+    assert core.time == pytest.approx(reference["sim_s"])
+    np.testing.assert_array_equal(np.array(internal), reference["series"]["internal"])
+
+
+def test_control_step_reproduces_run_carry(baseline):
+    core = CarryCore(EnvConfig(decision_period=0.005, max_cycles=100))
+    core.reset(np.random.default_rng(3))
+    objects, internal, margins = [], [], []
+    for _ in range(100):
+        record = core.control_step(None)
+        objects.append(core.data.xpos[core.object_body].copy())
+        internal.append(record.internal)
+        margins.append(record.margins)
+    series = baseline["series"]
+    np.testing.assert_array_equal(np.array(objects), series["object"])
+    np.testing.assert_array_equal(np.array(internal), series["internal"])
+    assert np.nanmin(np.array(margins), axis=0) == pytest.approx(
+        [m["zmp_margin_min_m"] for m in baseline["robots_metrics"]], abs=0.0
+    )
+    assert core.perturbation.push_time == baseline["push"]["time_s"]
+    assert core.nominal_mass * core.perturbation.mass_factor == baseline["object_mass_kg"]
+
+
+def test_zero_action_env_reproduces_run_carry(baseline):
+    # decision period 20 ms (4 control periods), duration = max_cycles · decision period
+    env = parallel_env(max_cycles=25)
+    env.reset(seed=3)
+    zero = {a: np.zeros(21, dtype=np.float32) for a in env.agents}
+    objects, controller_fi = [], []
+    for _ in range(25):
+        env.step(zero)
+        objects.append(env.core.data.xpos[env.core.object_body].copy())
+        controller_fi.append(env.core.record.diagnostics.wrench_internal)
+    series = baseline["series"]
+    np.testing.assert_array_equal(np.array(objects), series["object"][3::4])
+    np.testing.assert_array_equal(np.array(controller_fi), series["controller_fi"][3::4])
+
+
+def test_zero_residual_arrays_equal_none():
+    core = CarryCore(EnvConfig(max_cycles=10))
+    residual = core.residual(np.zeros((2, 21)))
+    assert residual == TeamResidual()
+    scaled = np.zeros((2, 21))
+    scaled[1, 14] = 0.1
+    residual = core.residual(scaled)
+    assert residual.hand_offsets is None and residual.internal_setpoint_offsets is None
+    np.testing.assert_array_equal(residual.footstep_offsets, [[0, 0, 0], [0, 0, 0.1]])
+
+
+def test_residual_changes_the_trajectory():
+    core = CarryCore(EnvConfig(decision_period=0.005, max_cycles=20))
+    positions = []
+    for offset in (0.0, 0.005):
+        core.reset(np.random.default_rng(0))
+        scaled = np.zeros((2, 21))
+        scaled[:, [0, 6]] = offset  # both hands of both robots 5 mm along +x
+        for _ in range(20):
+            core.step(scaled, scaled, lambda r: False)
+        positions.append(core.data.xpos[core.object_body].copy())
+    assert positions[1][0] - positions[0][0] > 1e-4
+
+
+def test_interpolated_residual_ramps():
+    core = CarryCore(EnvConfig(max_cycles=10, residual_mode="interpolate"))
+    core.reset(np.random.default_rng(0))
+    seen = []
+    core.control_step = lambda residual: seen.append(residual.footstep_offsets) or object()
+    target = np.zeros((2, 21))
+    target[:, 12] = 0.04
+    core.step(target, np.zeros((2, 21)), lambda r: False)
+    np.testing.assert_allclose([s[0, 0] for s in seen], [0.01, 0.02, 0.03, 0.04])
+
+
+def test_randomised_grasp_and_joints_are_seeded():
+    cfg = EnvConfig(max_cycles=10, grasp_offset=0.005, initial_joint_noise=0.02)
+    core = CarryCore(cfg)
+    core.reset(np.random.default_rng(7))
+    first = core.perturbation
+    assert np.abs(first.grasp_offsets).max() <= 0.005 and np.any(first.grasp_offsets)
+    assert np.abs(first.joint_offsets[:, 12:]).max() <= 0.02
+    assert np.abs(first.joint_offsets[:, :12]).max() <= 0.02 * 2 / 3
+    soles = core.sole_poses()
+    assert np.all(np.isfinite(soles))
+    core.reset(np.random.default_rng(7))
+    np.testing.assert_array_equal(core.perturbation.grasp_offsets, first.grasp_offsets)
+
+
+def test_scene_errors_surface_at_construction():
+    with pytest.raises(EnvConfigError, match=r"object_size y = 0\.100 m is too short"):
+        CarryCore(EnvConfig(object_size=(0.5, 0.1, 0.3)))
+
+
+def test_control_step_before_reset():
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before control_step\(\)"):
+        CarryCore(EnvConfig()).control_step()

@@ -1,0 +1,48 @@
+"""Reward terms: each one-line term against hand-computed numbers, mixing and weighting."""
+
+import math
+
+import numpy as np
+import pytest
+
+from coop_envs.envs import rewards as R
+from coop_envs.envs.config import EnvConfig
+
+
+def test_terms_by_hand():
+    assert R.tracking(0.05, 0.05) == pytest.approx(math.exp(-1.0))
+    assert R.tracking(0.0, 0.05) == 1.0
+    np.testing.assert_allclose(
+        R.internal_spike(np.array([[10.0, 70.0], [5.0, 45.0]]), 20, 50), [0, -1]
+    )
+    rate = R.internal_rate(np.array([[0.0], [10.0], [40.0]]), 0.005, 2000.0)
+    np.testing.assert_allclose(rate, [-3.0])  # 30 N in 5 ms against 2000 N/s
+    np.testing.assert_allclose(
+        R.zmp_margin(np.array([0.06, 0.015, 0.0, -0.015, -1.0]), 0.03, 10.0),
+        [1.0, 0.5, 0.0, -5.0, -10.0],
+    )
+    np.testing.assert_array_equal(R.fall(np.array([True, False])), [-1.0, 0.0])
+    np.testing.assert_allclose(R.effort(np.array([[1.0, 0.0], [0.5, 0.5]])), [-0.5, -0.25])
+
+
+def test_reward_terms_mix_team_and_individual():
+    cfg = EnvConfig(team_ratio=0.25, internal_spike_weight=2.0, fall_weight=10.0)
+    # labels of the 2-robot basis (F12, F34, FAB): robot 0 owns F12 (0), robot 1 F34 (1)
+    force_error = np.array([[0.0, 0.0, 0.0], [70.0, 20.0, 120.0]])  # spike: -1, 0, -2
+    x = R.RewardInput(
+        position_error=0.0,
+        force_error=force_error,
+        margins=np.array([[0.03, np.nan]]),
+        fell=np.array([False, True]),
+        actions=np.zeros((2, 21)),
+    )
+    terms = R.reward_terms(x, cfg, np.array([0, 1]))
+    assert set(terms) == set(R.TERMS)
+    np.testing.assert_allclose(
+        terms["internal_spike"], 2.0 * np.array([0.75 * -1 + 0.25 * -2, 0.25 * -2])
+    )
+    np.testing.assert_allclose(terms["fall"], 10.0 * np.array([0.25 * -1, 0.75 * -1 + 0.25 * -1]))
+    # robot 1 had no valid ZMP in the step: 0; team: the mean
+    np.testing.assert_allclose(terms["zmp_margin"], 0.5 * np.array([0.75 + 0.25 * 0.5, 0.25 * 0.5]))
+    np.testing.assert_allclose(terms["tracking"], [1.0, 1.0])
+    np.testing.assert_allclose(terms["effort"], [0.0, 0.0])
