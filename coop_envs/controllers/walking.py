@@ -1,0 +1,798 @@
+"""Closed-loop walking controller of one humanoid, from its own sensors and model only.
+
+Each control period :meth:`WalkingController.step` turns a :class:`SensorReading`-like read-out of
+*this* robot (encoders, IMU orientation and gyro, ankle F/T) and a :class:`WalkingCommand` into
+joint-servo commands (:class:`WalkingOutput`: q_des, q̇_des, τ_ff), in this order:
+
+1. **State estimation** (no simulator state): the base orientation is the IMU's, the joints the
+   encoders'; the base translation is fixed by the assumption that the support feet stand flat
+   where they were planned to land. With ``α_k`` the planned load share of foot k (1 on the
+   stance foot in single support, the ZMP split below in double support) the translation is
+   ``Σ_k α_k (p_k^plan − p_k^FK)``; the base linear velocity is the one that makes
+   ``Σ_k α_k v_k = 0``. The measured ZMP is the ankle-F/T CoP of each foot in contact, (1) of
+   :mod:`coop_envs.sim.zmp` recomputed here with the robot's own FK (a controller may not import
+   the simulation layer), weighted by the normal forces.
+2. **Footsteps**: with a base velocity command the steps follow the unicycle path of
+   :func:`~coop_envs.walking.footsteps.footsteps_from_velocity` from the committed feet; with a
+   reference pose the §6.4.1 planner (:class:`~coop_envs.walking.planner.FootstepPlanner`) decides
+   at every touch-down (and each period while standing) whether and where to step.
+3. **Pattern**: :class:`~coop_envs.walking.gait.WalkingPatternGenerator` (ZMP preview control →
+   CoM, swing-foot trajectory, phase).
+4. **Whole-body IK (6.89)** on an internal reference configuration ``q_ref`` whose stance foot is
+   the planned one (stance frame alternating; the other foot always tracks its planned pose, so
+   its error is zero in double support), two warm-started iterations per period. ``q_ref``
+   starts from the estimated posture with both soles solved onto their planned footprints.
+   ``q̇_des`` and the reference acceleration are its finite differences.
+5. **Balance feedback** (Kajita et al. 2010, "Biped walking stabilization based on linear inverted
+   pendulum tracking"): a DCM feedback moves the desired ZMP away from the planned one,
+   ``p_d = p_ref + (1 + k_ξ/ω)(ξ − ξ_ref)``, ``ξ = c + ċ/ω``, ``ω = √(g/z_c)``, clipped into
+   the planned support polygon shrunk by a margin; ``p_d`` is split between the feet; and a
+   foot damping control moves each ankle's pitch/roll targets so that the ankle torque measured
+   by its F/T sensor tracks the torque of its share of ``p_d``:
+   ``Δθ̇ = (τ_meas − τ_des)/D − Δθ/T_d`` (ground torques on the foot at the F/T frame).
+6. **Torque feed-forward**: ``τ_ff`` from inverse dynamics at ``(q_ref, v_ref, a_ref)`` with the
+   ground wrench ``f = m (c̈_ref − g)`` (minus the hand wrenches, if given) split between the soles
+   by ``p_d``, each foot's part acting at its CoP (DESIGN.md, feasibility study, item 1).
+
+Frames: {W} world, z up, ground plane z = 0; feet are planar poses ``[x, y, ψ]`` of the sole
+centres, rows right, left (:class:`~coop_envs.walking.footsteps.Foot`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from coop_envs._validation import as_finite_array
+from coop_envs.robot import constants as C
+from coop_envs.robot.ik import IKTargets, IKWeights, Pose, WholeBodyIK
+from coop_envs.robot.model import HumanoidModel
+from coop_envs.walking.footsteps import (
+    Foot,
+    StepLimits,
+    SupportPhase,
+    footsteps_from_velocity,
+    wrap_angle,
+)
+from coop_envs.walking.gait import GaitConfig, WalkingPatternGenerator
+from coop_envs.walking.planner import FootstepPlanner, PlannerConfig
+from coop_envs.walking.preview import PreviewConfig
+from coop_envs.walking.support import SoleGeometry, support_polygon
+from coop_envs.walking.swing import SwingConfig
+
+__all__ = [
+    "ControllerConfigError",
+    "ControllerTimings",
+    "WalkingCommand",
+    "WalkingController",
+    "WalkingControllerConfig",
+    "WalkingDiagnostics",
+    "WalkingOutput",
+    "split_between_feet",
+]
+
+_GRAVITY = 9.81
+_SOLES = tuple(C.SOLE_SITES[s] for s in C.SIDES)  # right, left
+_ANKLE_FT = tuple(C.ANKLE_FT_SITES[s] for s in C.SIDES)
+_NQ_ROOT, _NV_ROOT = 7, 6
+_N = C.NUM_ACTUATED
+# ankle pitch and roll joints, rows right, left; columns pitch (about the foot y), roll (x)
+_ANKLE_JOINTS = np.array(
+    [
+        [
+            C.ACTUATED_JOINTS.index(f"{side}_ankle_pitch"),
+            C.ACTUATED_JOINTS.index(f"{side}_ankle_roll"),
+        ]
+        for side in C.SIDES
+    ]
+)
+
+
+class ControllerConfigError(ValueError):
+    """A :class:`WalkingControllerConfig` or :class:`WalkingCommand` field is invalid."""
+
+
+def _positive(owner: str, name: str, value, allow_zero: bool = False) -> float:
+    value = float(value)
+    ok = math.isfinite(value) and (value >= 0.0 if allow_zero else value > 0.0)
+    if not ok:
+        bound = "≥ 0" if allow_zero else "> 0"
+        raise ControllerConfigError(f"{owner}.{name} must be finite and {bound}, got {value}")
+    return value
+
+
+@dataclass(frozen=True)
+class WalkingControllerConfig:
+    """Gains, thresholds and timings of :class:`WalkingController`.
+
+    Attributes:
+        period: control period T [s] (5 ms as HRP-2).
+        single_support, double_support: step timing [s] (jrl-walkgen's HRP-2 values).
+        swing_clearance: swing-foot apex height [m].
+        preview_horizon: N of the preview controller, samples (320 × 5 ms = 1.6 s).
+        start_delay: ZMP hold before the first step from standing [s] (see ``GaitConfig``).
+        start_double_support: the first double support from standing [s].
+        transfer: double-support ZMP blend, ``"linear"`` or ``"smooth"``.
+        velocity_steps: footsteps kept planned ahead in the base-velocity mode (beyond the
+            committed ones: enough to fill the preview window).
+        ik_iterations: warm-started IK updates per period.
+        ik_damping: λ of the damped least squares.
+        posture_weight: null-space pull toward the half-sitting posture.
+        dcm_gain: k_ξ of the DCM feedback [1/s]; 0 with ``dcm_feedback`` False uses the planned
+            ZMP as the desired one.
+        dcm_feedback: whether the desired ZMP follows the measured DCM.
+        zmp_margin: the desired ZMP is kept this far inside the planned support polygon [m].
+        ankle_damping: D of the foot damping control [N·m·s/rad]; ``foot_damping`` False
+            disables it. With kp = 10⁴ N·m/rad ankle servos a torque error is corrected with the
+            time constant D/kp = 40 ms. (1500, i.e. 0.15 s, gave the same mean ZMP margin over
+            seeds 0–9 and a few mm less in the worst seed.)
+        ankle_time_constant: T_d, return of the ankle offsets to zero [s].
+        max_ankle_offset: bound of each ankle offset [rad].
+        foot_damping: whether the foot damping control runs.
+        velocity_filter: time constant of the first-order filter on the estimated CoM velocity
+            and on the reference acceleration [s].
+        contact_fraction: a foot whose vertical F/T force is below this fraction of the robot's
+            weight is in the air (for the measured ZMP and the foot damping).
+    """
+
+    period: float = 0.005
+    single_support: float = 0.7
+    double_support: float = 0.1
+    swing_clearance: float = 0.05
+    preview_horizon: int = 320
+    start_delay: float = 1.6
+    start_double_support: float = 0.2
+    transfer: str = "linear"
+    velocity_steps: int = 4
+    ik_iterations: int = 2
+    ik_damping: float = 1e-2
+    posture_weight: float = 0.1
+    dcm_gain: float = 2.0
+    dcm_feedback: bool = True
+    zmp_margin: float = 0.02
+    ankle_damping: float = 400.0
+    ankle_time_constant: float = 0.2
+    max_ankle_offset: float = 0.08
+    foot_damping: bool = True
+    velocity_filter: float = 0.01
+    contact_fraction: float = 0.05
+    planner: PlannerConfig | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        owner = "WalkingControllerConfig"
+        for name in (
+            "period",
+            "single_support",
+            "double_support",
+            "swing_clearance",
+            "start_delay",
+            "start_double_support",
+            "ik_damping",
+            "ankle_damping",
+            "ankle_time_constant",
+            "max_ankle_offset",
+            "velocity_filter",
+            "contact_fraction",
+        ):
+            _positive(owner, name, getattr(self, name))
+        for name in ("posture_weight", "dcm_gain", "zmp_margin"):
+            _positive(owner, name, getattr(self, name), allow_zero=True)
+        for name in ("preview_horizon", "ik_iterations", "velocity_steps"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ControllerConfigError(f"{owner}.{name} must be an integer ≥ 1, got {value}")
+        if self.transfer not in ("linear", "smooth"):
+            raise ControllerConfigError(
+                f"{owner}.transfer must be 'linear' or 'smooth', got {self.transfer!r}"
+            )
+        for name in ("single_support", "double_support", "start_delay", "start_double_support"):
+            ratio = getattr(self, name) / self.period
+            if abs(ratio - round(ratio)) > 1e-6:
+                raise ControllerConfigError(
+                    f"{owner}.{name} = {getattr(self, name)} s must be a whole number of control "
+                    f"periods ({self.period} s)"
+                )
+        if self.contact_fraction >= 0.5:
+            raise ControllerConfigError(
+                f"{owner}.contact_fraction must be < 0.5 of the weight, got {self.contact_fraction}"
+            )
+        if self.planner is not None and not isinstance(self.planner, PlannerConfig):
+            raise ControllerConfigError(
+                f"{owner}.planner must be a PlannerConfig or None, got "
+                f"{type(self.planner).__name__}"
+            )
+
+
+@dataclass(frozen=True)
+class WalkingCommand:
+    """What the robot is asked to do this period: walk free or follow a reference pose.
+
+    Exactly one of ``base_velocity`` and ``reference_pose`` is given.
+
+    Attributes:
+        base_velocity: ``(v, ω)``: forward speed [m/s] along the robot's heading and yaw rate
+            [rad/s]; ``(0, 0)`` stands.
+        reference_pose: ``[x, y, ψ]`` in {W} of the planner's reference frame (§6.4.1, e.g.
+            :func:`~coop_envs.walking.planner.reference_pose_from_hands`), for which the feet keep
+            their offsets recorded at the controller's start.
+        hand_targets: optional ``(right, left)`` grasp-frame targets in {W} (``Pose`` or None
+            each); None holds a hand relative to the waist.
+        hand_wrenches: optional (2, 6) wrenches ``[f; m]`` the environment exerts on the right and
+            left hand at the grasp frames, {W} axes [N, N·m], for the torque feed-forward.
+    """
+
+    base_velocity: tuple[float, float] | None = (0.0, 0.0)
+    reference_pose: np.ndarray | None = None
+    hand_targets: tuple[Pose | None, Pose | None] | None = None
+    hand_wrenches: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if (self.base_velocity is None) == (self.reference_pose is None):
+            raise ControllerConfigError(
+                "WalkingCommand needs exactly one of base_velocity (v [m/s], ω [rad/s]) and "
+                "reference_pose ([x, y, ψ]); pass base_velocity=None with a reference_pose"
+            )
+        if self.base_velocity is not None:
+            velocity = as_finite_array(self.base_velocity, (2,), "base_velocity")
+            object.__setattr__(self, "base_velocity", (float(velocity[0]), float(velocity[1])))
+        if self.reference_pose is not None:
+            pose = as_finite_array(self.reference_pose, (3,), "reference_pose").copy()
+            object.__setattr__(self, "reference_pose", pose)
+        if self.hand_targets is not None:
+            targets = tuple(self.hand_targets)
+            if len(targets) != 2 or any(t is not None and not isinstance(t, Pose) for t in targets):
+                raise ControllerConfigError(
+                    "WalkingCommand.hand_targets must be (right, left), each a Pose in {W} or None"
+                )
+            object.__setattr__(self, "hand_targets", targets)
+        if self.hand_wrenches is not None:
+            wrenches = as_finite_array(self.hand_wrenches, (2, 6), "hand_wrenches").copy()
+            object.__setattr__(self, "hand_wrenches", wrenches)
+
+
+class ControllerTimings(NamedTuple):
+    """Wall-clock cost of one :meth:`WalkingController.step`, per component [µs]."""
+
+    estimation: float
+    planner: float
+    preview: float  # the pattern generator's step (ZMP preview control, feet)
+    ik: float
+    dynamics: float  # inverse-dynamics feed-forward
+    feedback: float  # DCM feedback and foot damping
+    total: float
+
+
+class WalkingDiagnostics(NamedTuple):
+    """What the controller planned, wanted and measured this period ({W}, [m])."""
+
+    time: float  # [s] since the first step
+    phase: SupportPhase
+    stance_foot: Foot
+    touchdown: bool
+    zmp_planned: np.ndarray  # (2,) p_ref of the pattern
+    zmp_desired: np.ndarray  # (2,) p_d after the DCM feedback
+    zmp_measured: np.ndarray  # (2,) from the ankle F/T; NaN with no foot in contact
+    feet_in_contact: np.ndarray  # (2,) bool, from the ankle F/T
+    support_polygon: np.ndarray  # (m, 2) planned support polygon, counter-clockwise
+    feet_planned: np.ndarray  # (2, 3) planned sole poses
+    com_planned: np.ndarray  # (3,)
+    com_estimated: np.ndarray  # (3,)
+    com_velocity_estimated: np.ndarray  # (3,) [m/s]
+    dcm_error: np.ndarray  # (2,) ξ − ξ_ref
+    ankle_offsets: np.ndarray  # (2, 2) foot damping offsets [rad], rows right, left; pitch, roll
+    ik_error: float  # max |δX| of the IK [m or rad]
+    timings: ControllerTimings
+
+
+class WalkingOutput(NamedTuple):
+    """Servo commands of one period, :data:`~coop_envs.robot.constants.ACTUATED_JOINTS` order."""
+
+    q_des: np.ndarray  # (28,) [rad]
+    qdot_des: np.ndarray  # (28,) [rad/s]
+    tau_ff: np.ndarray  # (28,) [N·m]
+    diagnostics: WalkingDiagnostics
+
+
+def split_between_feet(zmp, feet_xy, single_support_foot: Foot | None):
+    """Load shares α (2,) and per-foot CoPs (2, 2) that put the resultant at ``zmp`` [m].
+
+    In single support the stance foot carries everything at ``zmp``. In double support the ZMP is
+    projected on the segment between the sole centres, ``t`` ∈ [0, 1] along it from the right
+    foot: α = (1 − t, t), and each foot's CoP is its centre moved by the ZMP's offset from the
+    segment, so that ``Σ α_k cop_k = zmp`` whenever the projection falls inside the segment.
+    """
+    zmp = np.asarray(zmp, dtype=float)
+    feet_xy = np.asarray(feet_xy, dtype=float)
+    if single_support_foot is not None:
+        alpha = np.zeros(2)
+        alpha[single_support_foot] = 1.0
+        return alpha, np.stack([zmp, zmp])
+    across = feet_xy[1] - feet_xy[0]
+    t = float(np.clip((zmp - feet_xy[0]) @ across / (across @ across), 0.0, 1.0))
+    offset = zmp - (feet_xy[0] + t * across)
+    return np.array([1.0 - t, t]), feet_xy + offset
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two (3,) vectors (np.cross costs ten times more on such small arrays)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+def _mean_heading(yaw) -> float:
+    """Mean of two headings [rad], through their wrapped difference (no jump at ±π)."""
+    return float(wrap_angle(yaw[0] + 0.5 * wrap_angle(yaw[1] - yaw[0])))
+
+
+def _yaw_rotation(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _clip_into_polygon(point: np.ndarray, polygon: np.ndarray, margin: float) -> np.ndarray:
+    """``point`` moved into the convex CCW ``polygon`` shrunk by ``margin`` (nearest point)."""
+    edge = np.roll(polygon, -1, axis=0) - polygon  # (m, 2)
+    normal = np.stack([edge[:, 1], -edge[:, 0]], axis=1)  # outward
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    offset = np.einsum("ij,ij->i", normal, polygon) - margin  # n·x ≤ offset inside
+    p = point.copy()
+    for _ in range(4):  # a few projections onto violated half-planes (convex: converges fast)
+        excess = normal @ p - offset
+        worst = int(np.argmax(excess))
+        if excess[worst] <= 1e-12:
+            break
+        p -= excess[worst] * normal[worst]
+    return p
+
+
+class WalkingController:
+    """Closed-loop walking of one humanoid (module docstring for the loop).
+
+    Args:
+        model: the robot's Pinocchio model (:class:`~coop_envs.robot.model.HumanoidModel`).
+        feet_poses: (2, 3) planar poses ``[x, y, ψ]`` of the right and left soles in {W} at the
+            start (where the robot was placed: its initial localisation).
+        config: gains and timings.
+
+    The controller builds its pattern generator at the first :meth:`step`, from the CoM it
+    estimates there.
+    """
+
+    def __init__(
+        self,
+        model: HumanoidModel,
+        feet_poses,
+        config: WalkingControllerConfig | None = None,
+    ) -> None:
+        if not isinstance(model, HumanoidModel):
+            raise TypeError(f"model must be a HumanoidModel, got {type(model).__name__}")
+        self.config = WalkingControllerConfig() if config is None else config
+        if not isinstance(self.config, WalkingControllerConfig):
+            raise TypeError(
+                f"config must be a WalkingControllerConfig, got {type(self.config).__name__}"
+            )
+        cfg = self.config
+        self.model = model
+        self.initial_feet = as_finite_array(feet_poses, (2, 3), "feet_poses").copy()
+        separation = float(np.linalg.norm(self.initial_feet[1, :2] - self.initial_feet[0, :2]))
+        if not 0.05 < separation < 1.0:
+            raise ControllerConfigError(
+                f"feet_poses: the soles are {separation:.3f} m apart; expected the two feet side "
+                "by side, 0.05–1 m apart (rows right, left)"
+            )
+        self.mass = model.mass
+        self.weight = self.mass * _GRAVITY
+        mj = model.mj_model
+        half = mj.geom(C.SOLE_GEOMS["right"]).size
+        self.sole = SoleGeometry(length=2.0 * float(half[0]), width=2.0 * float(half[1]))
+        self.limits = StepLimits(
+            foot_separation=separation,
+            min_separation=min(0.8 * separation, StepLimits().min_separation),
+            max_separation=max(1.6 * separation, StepLimits().max_separation),
+        )
+        self.planner_config = (
+            PlannerConfig(
+                limits=self.limits,
+                single_support=cfg.single_support,
+                double_support=cfg.double_support,
+                lookahead=4,
+            )
+            if cfg.planner is None
+            else cfg.planner
+        )
+        self.ik = WholeBodyIK(
+            model.model,
+            left_sole=C.SOLE_SITES["left"],
+            right_sole=C.SOLE_SITES["right"],
+            left_hand=C.GRASP_SITES["left"],
+            right_hand=C.GRASP_SITES["right"],
+            waist=C.ROOT_BODY,
+            weights=IKWeights(),
+            damping=cfg.ik_damping,
+            nominal_posture=model.q_half_sitting,
+            posture_weight=cfg.posture_weight,
+        )
+        self._pin_model = model.model
+        self._data = model.model.createData()
+        self._sole_ids = [model.frame_id(n) for n in _SOLES]
+        self._ft_ids = [model.frame_id(n) for n in _ANKLE_FT]
+        # d: height of the ankle F/T frame above the sole (both on the foot body)
+        model.forward(model.q_half_sitting)
+        self.ft_height = np.array(
+            [
+                model.frame_pose(a)[0][2] - model.frame_pose(s)[0][2]
+                for a, s in zip(_ANKLE_FT, _SOLES, strict=True)
+            ]
+        )  # (2,) [m]
+        self.min_normal_force = cfg.contact_fraction * self.weight
+        self._gait: WalkingPatternGenerator | None = None
+        self._planner: FootstepPlanner | None = None
+        self._q_ref = np.zeros(model.nq)
+        self._v_ref = np.zeros(model.nv)
+        self._a_ref = np.zeros(model.nv)
+        self._ankle_offsets = np.zeros((2, 2))  # rows right, left; pitch, roll [rad]
+        self._com_velocity = np.zeros(3)
+        self._time = 0.0
+        self._velocity_walking = False
+        self._last_touchdown = False
+        self._polygon_key: tuple[bytes, bytes] | None = None
+        self._polygon = np.zeros((0, 2))
+        self.com_height = float("nan")
+        self.omega = float("nan")
+
+    @property
+    def reference_configuration(self) -> np.ndarray:
+        """The IK's reference configuration q_ref (35,) (Pinocchio order, {W} = the plan's world),
+        a copy; zeros before the first :meth:`step`."""
+        return self._q_ref.copy()
+
+    @property
+    def gait(self) -> WalkingPatternGenerator | None:
+        """The pattern generator (None before the first :meth:`step`)."""
+        return self._gait
+
+    def _support_polygon(self, feet_plan: np.ndarray, contact_plan: np.ndarray) -> np.ndarray:
+        """Planned support polygon, recomputed only when the planned support changes."""
+        key = (contact_plan.tobytes(), feet_plan[contact_plan].tobytes())
+        if key != self._polygon_key:
+            self._polygon_key = key
+            self._polygon = support_polygon(feet_plan, contact_plan, self.sole)
+        return self._polygon
+
+    # ------------------------------------------------------------------ state estimation
+    def _estimate(self, joint_pos, joint_vel, imu_quat, imu_gyro, alpha, feet_plan):
+        """Configuration, CoM and CoM velocity from encoders + IMU, anchored on the feet."""
+        model, data = self._pin_model, self._data
+        q = np.empty(model.nq)
+        q[:3] = 0.0
+        q[3:6] = imu_quat[1:]
+        q[6] = imu_quat[0]
+        q[3:7] /= np.linalg.norm(q[3:7])
+        q[7:] = joint_pos
+        v = np.empty(model.nv)
+        v[:3] = 0.0
+        v[3:6] = imu_gyro  # the IMU frame is the waist frame
+        v[6:] = joint_vel
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        pin.centerOfMass(model, data, q, v, False)
+        soles = np.array([data.oMf[i].translation for i in self._sole_ids])  # (2, 3)
+        target = np.column_stack([feet_plan[:, :2], np.zeros(2)])
+        shift = alpha @ (target - soles)  # (3,) base translation in {W}
+        # base linear velocity (in the base frame, Pinocchio's v) cancelling the anchor's velocity
+        rotation = data.oMi[1].rotation
+        anchor_velocity = np.zeros(3)
+        for k, frame_id in enumerate(self._sole_ids):
+            if alpha[k] > 0.0:
+                jac = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+                anchor_velocity += alpha[k] * (jac[:3, 3:] @ v[3:])
+        v_world = -anchor_velocity  # the base columns of J_v (LWA) are R for the local v_lin
+        v[:3] = rotation.T @ v_world
+        com = data.com[0] + shift
+        com_velocity = data.vcom[0] + v_world
+        q[:3] = shift + data.oMi[1].translation
+        ft = [data.oMf[i] for i in self._ft_ids]
+        ft_position = np.array([f.translation for f in ft]) + shift  # (2, 3)
+        ft_rotation = np.array([f.rotation for f in ft])  # (2, 3, 3)
+        return q, com, com_velocity, ft_position, ft_rotation
+
+    def _measured_zmp(self, ground_wrench, ft_position, ft_rotation):
+        """ZMP (2,) (NaN if airborne), contact flags (2,) and normal forces (2,) from the F/T."""
+        f, tau = ground_wrench[:, :3], ground_wrench[:, 3:]
+        fz_world = np.einsum("kj,kj->k", ft_rotation[:, 2], f)
+        contact = fz_world >= self.min_normal_force
+        fz = np.where(contact, f[:, 2], 1.0)
+        d = self.ft_height
+        local = np.stack(
+            [(-tau[:, 1] - f[:, 0] * d) / fz, (tau[:, 0] - f[:, 1] * d) / fz, -d], axis=1
+        )
+        cop = ft_position + np.einsum("kij,kj->ki", ft_rotation, local)
+        weight = np.where(contact, fz_world, 0.0)
+        total = weight.sum()
+        zmp = weight @ cop[:, :2] / total if total > 0.0 else np.full(2, np.nan)
+        return zmp, contact, weight
+
+    # ------------------------------------------------------------------ setup
+    def _start(self, reading, feet_plan) -> None:
+        cfg = self.config
+        alpha = np.array([0.5, 0.5])
+        q, com, _, _, _ = self._estimate(
+            reading.joint_pos,
+            reading.joint_vel,
+            reading.imu_quat,
+            reading.imu_gyro,
+            alpha,
+            feet_plan,
+        )
+        self.com_height = float(com[2])
+        self.omega = math.sqrt(_GRAVITY / self.com_height)
+        gait_config = GaitConfig(
+            preview=PreviewConfig(
+                com_height=self.com_height, period=cfg.period, horizon=int(cfg.preview_horizon)
+            ),
+            swing=SwingConfig(clearance=cfg.swing_clearance),
+            start_delay=cfg.start_delay,
+            start_double_support=cfg.start_double_support,
+            transfer=cfg.transfer,
+        )
+        self._gait = WalkingPatternGenerator(feet_plan, gait_config, com_position=com[:2])
+        middle = 0.5 * (feet_plan[0, :2] + feet_plan[1, :2])
+        heading = _mean_heading(feet_plan[:, 2])
+        self._planner = FootstepPlanner.from_grasp(
+            np.array([*middle, heading]), feet_plan, self.planner_config
+        )
+        self._q_ref = self._initial_reference(q, com, feet_plan, heading)
+
+    def _initial_reference(self, q, com, feet_plan, heading) -> np.ndarray:
+        """The reference configuration at the start: the estimated posture with both soles
+        moved exactly onto their planned, flat footprints and the CoM kept where it is.
+
+        The encoders at the start may show a posture whose soles are off their plan (the robot
+        lands, or stands with an offset); holding that posture would keep the offset in the
+        reference until the first step, where the foot that becomes the swing foot would jump
+        to its planned pose in one period.
+        """
+        model, data = self._pin_model, self._data
+        pin.framesForwardKinematics(model, data, q)
+        right = pin.SE3(_yaw_rotation(feet_plan[0, 2]), np.array([*feet_plan[0, :2], 0.0]))
+        correction = right * data.oMf[self._sole_ids[0]].inverse()
+        placement = model.jointPlacements[1]
+        root = placement.inverse() * correction * placement * pin.XYZQUATToSE3(q[:_NQ_ROOT])
+        q = q.copy()
+        q[:_NQ_ROOT] = pin.SE3ToXYZQUAT(root)
+        left = Pose(np.array([*feet_plan[1, :2], 0.0]), _yaw_rotation(feet_plan[1, 2]))
+        targets = IKTargets(
+            stance="right",
+            com_position=com,
+            waist_rotation=_yaw_rotation(heading),
+            swing_foot=left,
+            frame="world",
+        )
+        result = self.ik.solve(q, targets, max_iterations=50, tolerance=1e-9)
+        q_ref = result.q
+        q_ref[3:7] /= np.linalg.norm(q_ref[3:7])
+        return q_ref
+
+    # ------------------------------------------------------------------ footsteps
+    def _plan(self, command: WalkingCommand, touchdown: bool) -> None:
+        gait = self._gait
+        cfg = self.config
+        if command.reference_pose is not None:
+            if touchdown or not gait.walking:
+                steps = self._planner.plan(
+                    gait.committed_feet_poses(),
+                    command.reference_pose,
+                    gait.walking,
+                    gait.committed_last_swing,
+                )
+                if steps or gait.walking:
+                    gait.set_footsteps(steps)
+            return
+        v, w = command.base_velocity
+        moving = abs(v) > 1e-6 or abs(w) > 1e-6
+        if moving and (touchdown or not gait.walking or not self._velocity_walking):
+            last = gait.committed_last_swing
+            feet = gait.committed_feet_poses()
+            first = None
+            if last is not None:
+                # the walking frame sits beside the last footprint (not at the mid-point of the
+                # staggered feet, which lags half a step): restart the unicycle from there
+                first = Foot(last).other
+                landed = feet[last]
+                lateral = np.array([-math.sin(landed[2]), math.cos(landed[2])])
+                half = 0.5 * self.limits.foot_separation
+                feet = np.empty((2, 3))
+                feet[:, 2] = landed[2]
+                feet[Foot.RIGHT, :2] = landed[:2] - (Foot(last).side + 1.0) * half * lateral
+                feet[Foot.LEFT, :2] = landed[:2] - (Foot(last).side - 1.0) * half * lateral
+            steps = footsteps_from_velocity(
+                feet,
+                v,
+                w,
+                int(cfg.velocity_steps),
+                self.limits,
+                cfg.single_support,
+                cfg.double_support,
+                first_foot=first,
+                close=True,
+            )
+            gait.set_footsteps(steps)
+            self._velocity_walking = True
+        elif not moving and self._velocity_walking:
+            gait.set_footsteps([])
+            self._velocity_walking = False
+
+    # ------------------------------------------------------------------ the control period
+    def step(self, reading, command: WalkingCommand | None = None) -> WalkingOutput:
+        """One control period from this robot's sensor reading.
+
+        Args:
+            reading: this robot's read-out, with fields ``joint_pos`` (28,), ``joint_vel``
+                (28,), ``imu_quat`` (4,) w-x-y-z, ``imu_gyro`` (3,) and ``ground_wrench`` (2, 6)
+                (e.g. one robot's slice of :class:`~coop_envs.sim.sensors.SensorReading`,
+                averaged over the physics substeps of the period).
+            command: what to do; default stand still.
+        """
+        cfg = self.config
+        t0 = time.perf_counter()
+        command = WalkingCommand() if command is None else command
+        joint_pos = as_finite_array(reading.joint_pos, (_N,), "reading.joint_pos")
+        joint_vel = as_finite_array(reading.joint_vel, (_N,), "reading.joint_vel")
+        imu_quat = as_finite_array(reading.imu_quat, (4,), "reading.imu_quat")
+        imu_gyro = as_finite_array(reading.imu_gyro, (3,), "reading.imu_gyro")
+        ground_wrench = as_finite_array(reading.ground_wrench, (2, 6), "reading.ground_wrench")
+        if self._gait is None:
+            self._start(reading, self.initial_feet)
+        gait = self._gait
+
+        # footsteps (planner) for the period about to start, then the pattern
+        t1 = time.perf_counter()
+        self._plan(command, self._last_touchdown)
+        t2 = time.perf_counter()
+        sample = gait.step()
+        self._last_touchdown = sample.touchdown
+        t3 = time.perf_counter()
+        feet_plan = np.column_stack([sample.feet_position[:, :2], sample.feet_yaw])  # (2, 3)
+        single = None if sample.swing_foot is None else sample.stance_foot
+        contact_plan = np.ones(2, dtype=bool)
+        if sample.swing_foot is not None:
+            contact_plan[sample.swing_foot] = False
+
+        # state estimation, anchored on the planned support
+        alpha_plan, _ = split_between_feet(sample.zmp_reference, feet_plan[:, :2], single)
+        _, com, com_velocity_raw, ft_position, ft_rotation = self._estimate(
+            joint_pos, joint_vel, imu_quat, imu_gyro, alpha_plan, feet_plan
+        )
+        blend = cfg.period / (cfg.velocity_filter + cfg.period)
+        self._com_velocity += blend * (com_velocity_raw - self._com_velocity)
+        zmp_measured, contact, _ = self._measured_zmp(ground_wrench, ft_position, ft_rotation)
+        t4 = time.perf_counter()
+
+        # DCM feedback → desired ZMP inside the planned support polygon
+        polygon = self._support_polygon(feet_plan, contact_plan)
+        xi = com[:2] + self._com_velocity[:2] / self.omega
+        xi_ref = sample.com_position[:2] + sample.com_velocity[:2] / self.omega
+        dcm_error = xi - xi_ref
+        zmp_desired = sample.zmp_model.copy()
+        if cfg.dcm_feedback:
+            zmp_desired += (1.0 + cfg.dcm_gain / self.omega) * dcm_error
+        zmp_desired = _clip_into_polygon(zmp_desired, polygon, cfg.zmp_margin)
+        alpha, cop = split_between_feet(zmp_desired, feet_plan[:, :2], single)
+        t5 = time.perf_counter()
+
+        # whole-body IK (6.89) on the reference configuration, stance foot as planned
+        stance = C.SIDES[sample.stance_foot]
+        com_target = np.array([*sample.com_position[:2], self.com_height])
+        heading = _mean_heading(sample.feet_yaw)
+        # the other foot always tracks its planned pose (zero error in double support), so that
+        # no drift of a held foot is released as a jump at lift-off
+        other = sample.stance_foot.other
+        swing = Pose(sample.feet_position[other], sample.feet_rotation[other])
+        right_hand = left_hand = None
+        if command.hand_targets is not None:
+            right_hand, left_hand = command.hand_targets
+        targets = IKTargets(
+            stance=stance,
+            com_position=com_target,
+            waist_rotation=_yaw_rotation(heading),
+            swing_foot=swing,
+            left_hand=left_hand,
+            right_hand=right_hand,
+            frame="world",
+        )
+        q_prev = self._q_ref
+        result = self.ik.step(q_prev, targets, iterations=int(cfg.ik_iterations))
+        self._q_ref = result.q
+        # the IK's integrate/SE3 round trips let the quaternion's norm drift by ~1e-9 per call
+        self._q_ref[3:7] /= np.linalg.norm(self._q_ref[3:7])
+        v_ref = pin.difference(self._pin_model, q_prev, result.q) / cfg.period
+        a_raw = (v_ref - self._v_ref) / cfg.period
+        self._a_ref += blend * (a_raw - self._a_ref)
+        self._v_ref = v_ref
+        t6 = time.perf_counter()
+
+        # torque feed-forward: ground wrench m (c̈ − g) split by p_d, at the feet's CoPs
+        force = self.mass * np.array([*sample.com_acceleration[:2], _GRAVITY])
+        wrenches = {}
+        soles_ref = np.array(
+            [
+                self.ik.data.oMf[self.ik.frame_ids[r]].translation
+                for r in ("right_sole", "left_sole")
+            ]
+        )
+        if command.hand_wrenches is not None:
+            force = force - command.hand_wrenches[:, :3].sum(axis=0)
+            wrenches[C.GRASP_SITES["right"]] = command.hand_wrenches[0]
+            wrenches[C.GRASP_SITES["left"]] = command.hand_wrenches[1]
+        ground = np.zeros((2, 6))
+        for k in range(2):
+            if alpha[k] <= 0.0:
+                continue
+            f_k = alpha[k] * force
+            arm = np.array([cop[k, 0], cop[k, 1], 0.0]) - soles_ref[k]
+            ground[k, :3] = f_k
+            ground[k, 3:] = _cross(arm, f_k)
+            wrenches[_SOLES[k]] = ground[k]
+        tau = self.model.inverse_dynamics(result.q, v_ref, self._a_ref, wrenches)
+        tau_ff = tau[_NV_ROOT:]
+        t7 = time.perf_counter()
+
+        # foot damping: ankle torques (ground on foot, at the F/T frame, F/T axes) → Δθ
+        q_des = result.q[_NQ_ROOT:].copy()
+        if cfg.foot_damping:
+            for k in range(2):
+                if not (contact[k] and contact_plan[k] and alpha[k] > 0.0):
+                    self._ankle_offsets[k] *= 1.0 - cfg.period / cfg.ankle_time_constant
+                    continue
+                f_k = alpha[k] * force
+                arm = np.array([cop[k, 0], cop[k, 1], 0.0]) - ft_position[k]
+                desired = ft_rotation[k].T @ _cross(arm, f_k)  # (3,) in F/T axes
+                measured = ground_wrench[k, 3:]
+                # pitch about y, roll about x; the joint torque on the foot is −(ground torque)
+                error = np.array([measured[1] - desired[1], measured[0] - desired[0]])
+                rate = error / cfg.ankle_damping - self._ankle_offsets[k] / cfg.ankle_time_constant
+                self._ankle_offsets[k] = np.clip(
+                    self._ankle_offsets[k] + cfg.period * rate,
+                    -cfg.max_ankle_offset,
+                    cfg.max_ankle_offset,
+                )
+            q_des[_ANKLE_JOINTS] += self._ankle_offsets
+        t8 = time.perf_counter()
+
+        self._time += cfg.period
+        us = 1e6
+        timings = ControllerTimings(
+            estimation=(t4 - t3 + t1 - t0) * us,
+            planner=(t2 - t1) * us,
+            preview=(t3 - t2) * us,
+            ik=(t6 - t5) * us,
+            dynamics=(t7 - t6) * us,
+            feedback=(t5 - t4 + t8 - t7) * us,
+            total=(t8 - t0) * us,
+        )
+        diagnostics = WalkingDiagnostics(
+            time=self._time,
+            phase=sample.phase,
+            stance_foot=sample.stance_foot,
+            touchdown=sample.touchdown,
+            zmp_planned=sample.zmp_reference.copy(),
+            zmp_desired=zmp_desired,
+            zmp_measured=zmp_measured,
+            feet_in_contact=contact,
+            support_polygon=polygon,
+            feet_planned=feet_plan,
+            com_planned=com_target,
+            com_estimated=com,
+            com_velocity_estimated=self._com_velocity.copy(),
+            dcm_error=dcm_error,
+            ankle_offsets=self._ankle_offsets.copy(),
+            ik_error=result.max_error,
+            timings=timings,
+        )
+        return WalkingOutput(q_des, v_ref[_NV_ROOT:].copy(), tau_ff.copy(), diagnostics)

@@ -1,0 +1,263 @@
+"""Tests of coop_envs.controllers.walking: validation, load split, standing and walking in MuJoCo
+from the robot's own sensors only."""
+
+from __future__ import annotations
+
+import ast
+import inspect
+
+import mujoco
+import numpy as np
+import pytest
+
+import coop_envs.controllers.walking as walking
+from coop_envs.controllers.walking import (
+    ControllerConfigError,
+    WalkingCommand,
+    WalkingController,
+    WalkingControllerConfig,
+    split_between_feet,
+)
+from coop_envs.robot.ik import Pose
+from coop_envs.robot.model import HumanoidModel
+from coop_envs.sim.scene import Scene, SceneConfig
+from coop_envs.sim.sensors import SensorReading, SensorReadout
+from coop_envs.walking.footsteps import Foot
+from coop_envs.walking.support import signed_distance, support_polygon
+
+
+@pytest.fixture(scope="module")
+def humanoid() -> HumanoidModel:
+    return HumanoidModel("hrp2_like")
+
+
+@pytest.fixture(scope="module")
+def scene() -> Scene:
+    return Scene(SceneConfig(n_robots=1, with_object=False))
+
+
+def _soles(scene: Scene, data: mujoco.MjData) -> np.ndarray:
+    sites = scene.robots[0].sole_sites
+    rot = data.site_xmat[sites].reshape(2, 3, 3)
+    return np.column_stack([data.site_xpos[sites, :2], np.arctan2(rot[:, 1, 0], rot[:, 0, 0])])
+
+
+def _run(scene, humanoid, duration, command_at, record_readings=False, config=None):
+    """Closed loop; the controller gets copies of the substep-averaged readings only."""
+    data = scene.make_data("stand")
+    readout = SensorReadout(scene)
+    controller = WalkingController(humanoid, _soles(scene, data), config)
+    index = scene.robots[0]
+    reading = readout.read(data)
+    previous_zmp = None
+    log = {"readings": [], "outputs": [], "margins": [], "touchdowns": 0, "fell": False}
+    log.update(com_error=[], zmp_error=[])
+    waist0 = data.xpos[index.waist_body].copy()
+    sole = controller.sole
+    for k in range(round(duration / 0.005)):
+        t = k * 0.005
+        mine = SensorReading(*(np.array(field[0], copy=True) for field in reading))
+        if record_readings:
+            log["readings"].append(mine)
+        out = controller.step(mine, command_at(t))
+        if previous_zmp is not None and np.all(np.isfinite(out.diagnostics.zmp_measured)):
+            log["zmp_error"].append(out.diagnostics.zmp_measured - previous_zmp)
+        log["outputs"].append(out)
+        log["touchdowns"] += int(out.diagnostics.touchdown)
+        data.ctrl[index.position_actuators] = out.q_des
+        data.ctrl[index.velocity_actuators] = out.qdot_des
+        data.ctrl[index.torque_actuators] = out.tau_ff
+        total = None
+        for _ in range(scene.n_substeps):
+            mujoco.mj_step(scene.model, data)
+            sample = readout.read(data)
+            total = (
+                list(sample)
+                if total is None
+                else [a + b for a, b in zip(total, sample, strict=True)]
+            )
+        reading = SensorReading(*(a / scene.n_substeps for a in total))
+        # the controller's estimates (from the reading of the previous period) against the truth
+        log["com_error"].append(out.diagnostics.com_estimated - data.subtree_com[index.waist_body])
+        zmp = readout.zmp(data, reading)
+        previous_zmp = zmp.zmp[0, :2] if zmp.valid[0] else None
+        if zmp.valid[0]:
+            polygon = support_polygon(_soles(scene, data), zmp.in_contact[0], sole)
+            log["margins"].append(signed_distance(zmp.zmp[0, :2], polygon))
+        if data.xpos[index.waist_body, 2] < 0.6 * waist0[2]:
+            log["fell"] = True
+            break
+    log["displacement"] = data.xpos[index.waist_body, :2] - waist0[:2]
+    log["final_feet"] = _soles(scene, data)
+    log["initial_feet"] = controller.initial_feet
+    return log
+
+
+# --------------------------------------------------------------------------- validation
+def test_config_messages():
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(period=0.0)
+    assert str(err.value) == "WalkingControllerConfig.period must be finite and > 0, got 0.0"
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(ik_iterations=0)
+    assert str(err.value) == "WalkingControllerConfig.ik_iterations must be an integer ≥ 1, got 0"
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(single_support=0.7013)
+    assert str(err.value) == (
+        "WalkingControllerConfig.single_support = 0.7013 s must be a whole number of control "
+        "periods (0.005 s)"
+    )
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(dcm_gain=-1.0)
+    assert str(err.value) == "WalkingControllerConfig.dcm_gain must be finite and ≥ 0, got -1.0"
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(transfer="cubic")
+    assert (
+        str(err.value)
+        == "WalkingControllerConfig.transfer must be 'linear' or 'smooth', got 'cubic'"
+    )
+
+
+def test_command_messages():
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingCommand(base_velocity=(0.1, 0.0), reference_pose=[0.0, 0.0, 0.0])
+    assert str(err.value) == (
+        "WalkingCommand needs exactly one of base_velocity (v [m/s], ω [rad/s]) and "
+        "reference_pose ([x, y, ψ]); pass base_velocity=None with a reference_pose"
+    )
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingCommand(hand_targets=(None,))
+    assert str(err.value) == (
+        "WalkingCommand.hand_targets must be (right, left), each a Pose in {W} or None"
+    )
+    pose = Pose(np.zeros(3), np.eye(3))
+    command = WalkingCommand(
+        base_velocity=None, reference_pose=[1, 2, 0.1], hand_targets=(pose, None)
+    )
+    assert command.reference_pose.tolist() == [1.0, 2.0, 0.1]
+
+
+def test_controller_rejects_bad_feet(humanoid):
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingController(humanoid, np.zeros((2, 3)))
+    assert str(err.value) == (
+        "feet_poses: the soles are 0.000 m apart; expected the two feet side by side, 0.05–1 m "
+        "apart (rows right, left)"
+    )
+
+
+# --------------------------------------------------------------------------- load split
+def test_split_between_feet_reproduces_the_zmp():
+    feet = np.array([[0.0, -0.1], [0.2, 0.1]])
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        t = rng.uniform(0, 1)
+        zmp = feet[0] + t * (feet[1] - feet[0]) + rng.normal(0, 0.01, 2)
+        alpha, cop = split_between_feet(zmp, feet, None)
+        assert alpha.sum() == pytest.approx(1.0)
+        np.testing.assert_allclose(alpha @ cop, zmp, atol=1e-12)
+    alpha, cop = split_between_feet([0.01, 0.1], feet, Foot.LEFT)
+    assert alpha.tolist() == [0.0, 1.0]
+    np.testing.assert_allclose(cop[1], [0.01, 0.1])
+
+
+# --------------------------------------------------------------------------- closed loop
+def test_layering_no_simulator_imports():
+    tree = ast.parse(inspect.getsource(walking))
+    imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)} | {
+        alias.name
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Import)
+        for alias in node.names
+    }
+    assert not any(name.startswith("coop_envs.sim") for name in imported)
+    assert "mujoco" not in imported
+
+
+def test_stands_with_margin(scene, humanoid):
+    log = _run(scene, humanoid, 2.0, lambda t: WalkingCommand())
+    assert not log["fell"]
+    margins = np.array(log["margins"])[60:]  # after the 0.3 s landing of the keyframe
+    assert margins.min() >= 0.03
+    assert log["touchdowns"] == 0
+    # the waist only moves as the CoM settles over the mid-point of the soles (≈ 1.3 cm back)
+    assert np.linalg.norm(log["displacement"]) < 0.025
+
+
+def test_outputs_depend_on_the_sensor_readings_only(scene, humanoid):
+    """Replaying the recorded readings to a fresh controller, with no simulator at all, gives
+    the same commands: nothing but the readings (and the start pose) enters the controller."""
+    command = lambda t: WalkingCommand(base_velocity=(0.1 if t > 0.2 else 0.0, 0.0))  # noqa: E731
+    log = _run(scene, humanoid, 0.6, command, record_readings=True)
+    replay = WalkingController(humanoid, log["initial_feet"])
+    for k, reading in enumerate(log["readings"]):
+        frozen = SensorReading(*(np.array(f, copy=True) for f in reading))
+        for field in frozen:
+            field.setflags(write=False)
+        out = replay.step(frozen, command(k * 0.005))
+        np.testing.assert_array_equal(out.q_des, log["outputs"][k].q_des)
+        np.testing.assert_array_equal(out.tau_ff, log["outputs"][k].tau_ff)
+    # a reading perturbed in its ankle F/T changes the desired ZMP and the ankle commands
+    perturbed = log["readings"][-1]._replace(
+        ground_wrench=log["readings"][-1].ground_wrench + np.array([0, 0, 0, 20.0, 0, 0])
+    )
+    twin = WalkingController(humanoid, log["initial_feet"])
+    for k, reading in enumerate(log["readings"][:-1]):
+        twin.step(reading, command(k * 0.005))
+    out = twin.step(perturbed, command(len(log["readings"]) * 0.005))
+    assert not np.array_equal(out.q_des, log["outputs"][-1].q_des)
+
+
+def test_hand_targets_move_the_hands_in_the_reference(scene, humanoid):
+    data = scene.make_data("stand")
+    reading = SensorReadout(scene).read(data)
+    mine = SensorReading(*(field[0] for field in reading))
+    controller = WalkingController(humanoid, _soles(scene, data))
+    controller.step(mine)
+    humanoid.forward(controller.reference_configuration)
+    position, rotation = humanoid.frame_pose("grasp_right")
+    target = Pose(position + np.array([0.03, 0.0, 0.02]), rotation)
+    for _ in range(10):
+        out = controller.step(mine, WalkingCommand(hand_targets=(target, None)))
+    humanoid.forward(controller.reference_configuration)
+    np.testing.assert_allclose(humanoid.frame_pose("grasp_right")[0], target.position, atol=1e-4)
+    assert np.all(np.isfinite(out.q_des)) and out.diagnostics.ik_error < 1e-4
+
+
+def test_walks_forward(scene, humanoid):
+    log = _run(scene, humanoid, 5.0, lambda t: WalkingCommand(base_velocity=(0.1, 0.0)))
+    assert not log["fell"]
+    assert log["touchdowns"] >= 3
+    assert log["displacement"][0] > 0.1
+    assert abs(log["displacement"][1]) < 0.05
+    assert np.array(log["margins"])[60:].min() > 0.0
+    # the state estimate from encoders + IMU + the planned footprints stays within a centimetre
+    # of the simulator's CoM (the period's lag at 0.1 m/s is 0.5 mm)
+    com_error = np.linalg.norm(np.array(log["com_error"])[60:], axis=1)
+    assert com_error.max() < 0.015
+    # its ZMP from the F/T with its own FK matches the read-out's with the simulator's FK
+    zmp_error = np.linalg.norm(np.array(log["zmp_error"])[60:], axis=1)
+    assert np.median(zmp_error) < 0.002
+    timings = log["outputs"][-1].diagnostics.timings
+    assert timings.total >= timings.ik > 0.0
+
+
+def test_reference_pose_mode_steps_to_the_reference(scene, humanoid):
+    data = scene.make_data("stand")
+    feet = _soles(scene, data)
+    target = np.array([feet[:, 0].mean() + 0.15, 0.0, 0.0])
+    log = _run(
+        scene,
+        humanoid,
+        4.5,
+        lambda t: WalkingCommand(base_velocity=None, reference_pose=target),
+    )
+    assert not log["fell"]
+    assert log["touchdowns"] >= 2
+    np.testing.assert_allclose(log["final_feet"][:, 0], target[0], atol=0.03)
+
+
+def test_mean_heading_has_no_jump_at_pi():
+    assert walking._mean_heading([3.1, -3.1]) == pytest.approx(-np.pi)
+    assert walking._mean_heading([0.1, 0.3]) == pytest.approx(0.2)
+    assert walking._mean_heading([-3.0, 2.9]) == pytest.approx(2.9 + 0.5 * (2 * np.pi - 5.9))
