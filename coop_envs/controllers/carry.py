@@ -24,7 +24,7 @@ the first period, with the orientation of the grasp.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -105,7 +105,8 @@ class CarryConfig:
     Attributes:
         controller: one of :data:`CONTROLLERS`.
         speed: object reference speed along +x [m/s].
-        start_time: the reference starts moving this long after the first period [s].
+        start_time: the reference starts moving this long after the first period [s]; the
+            default lets the gaits start (their first step waits for the preview horizon).
         symmetry: gains of the symmetry-type law (``force_control`` is overridden by
             ``controller``).
         walking: each robot's walking controller.
@@ -113,11 +114,21 @@ class CarryConfig:
         impedance: the leader's arm impedance.
         damping: the followers' arm damping.
         step_gain: K_Pstep of (6.90) [–]; step_damping: K_Dstep [s].
+        planner_lookahead: the symmetry-type footstep planners see the hands' reference
+            mid-point shifted by the object reference's travel over this time [s]. Footsteps
+            already inside the preview window are committed (1.6 s) and the first step waits
+            for the preview horizon, so a planner fed only the current mid-point lags the
+            object by about 2.4 s (0.24 m at 0.1 m/s: more than the arms can stretch); the
+            reference path is known in advance, so the feet are planned for where the hands
+            will be. 0 is §6.4.1 as printed.
+        stop_position, stop_yaw: the footstep planners' stop thresholds [m], [rad] (unless
+            ``walking.planner`` is given). Small, so that a robot keeps walking while the object
+            moves: each restart from standing waits for the preview horizon again.
     """
 
     controller: str = "symmetry"
     speed: float = 0.1
-    start_time: float = 1.0
+    start_time: float = 2.0
     symmetry: SymmetryConfig = field(default_factory=SymmetryConfig)
     walking: WalkingControllerConfig = field(default_factory=WalkingControllerConfig)
     leader: int = 0
@@ -125,6 +136,9 @@ class CarryConfig:
     damping: DampingConfig = field(default_factory=DampingConfig)
     step_gain: float = 1.0
     step_damping: float = 0.1
+    planner_lookahead: float = 2.0
+    stop_position: float = 1e-3
+    stop_yaw: float = 1e-3
 
     def __post_init__(self) -> None:
         if self.controller not in CONTROLLERS:
@@ -135,7 +149,7 @@ class CarryConfig:
             raise ValueError(f"speed must be a finite |v| ≤ 0.5 m/s, got {self.speed}")
         if not (math.isfinite(self.start_time) and self.start_time >= 0.0):
             raise ValueError(f"start_time must be ≥ 0 s, got {self.start_time}")
-        for name in ("step_gain", "step_damping"):
+        for name in ("step_gain", "step_damping", "planner_lookahead"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be finite and ≥ 0, got {value}")
@@ -214,6 +228,13 @@ class CarryController:
         self.basis = carry_basis(n)
         self._own_pair = [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(n)]
         self.walkers = [WalkingController(model, feet[i], cfg.walking) for i in range(n)]
+        if cfg.walking.planner is None:
+            for walker in self.walkers:
+                walker.planner_config = replace(
+                    walker.planner_config,
+                    stop_position=cfg.stop_position,
+                    stop_yaw=min(cfg.stop_yaw, walker.planner_config.start_yaw),
+                )
         positions = hand_positions.reshape(self.p, 3)
         rotations = hand_rotations.reshape(self.p, 3, 3)
         self.hand_positions0 = positions.copy()
@@ -328,11 +349,12 @@ class CarryController:
             )
             reference = law.hand_positions
             env_on_hands = -hand_wrench_world(law.hand_rotations, law.hand_wrench_feedforward)
+            ahead = self.object_reference(t_next + self.config.planner_lookahead) - r_des
             outputs = []
             for i, walker in enumerate(self.walkers):
                 right, left = 2 * i, 2 * i + 1
                 reference_pose = self._feet_reference(
-                    i, law.hand_positions[right], law.hand_positions[left]
+                    i, law.hand_positions[right] + ahead, law.hand_positions[left] + ahead
                 )
                 command = WalkingCommand(
                     base_velocity=None,
