@@ -114,6 +114,19 @@ class CarryConfig:
         impedance: the leader's arm impedance.
         damping: the followers' arm damping.
         step_gain: K_Pstep of (6.90) [–]; step_damping: K_Dstep [s].
+        footsteps: how the symmetry-type robots choose their footsteps:
+
+            * ``"path"`` (default): each robot walks the object's reference path as its
+              commanded base path (§6.4.1, "for a robot walking free, from a commanded base
+              path"), started early by the gait's start delay so that the first step lands
+              when the object starts, and corrected by ``feet_gain`` times the forward error
+              between the feet reference computed from the mid-point of its reference hands
+              (§6.4.1) and its planned mid-feet;
+            * ``"planner"``: the on-line planner of §6.4.1 on the hands' mid-point alone,
+              decided at every touch-down. Footsteps inside the 1.6 s preview window are
+              committed, so this lags the object by about 2.4 s (0.24 m at 0.1 m/s) and the
+              robots fall behind their arms' reach: kept for the comparison.
+        feet_gain: [1/s] the correction of the "path" mode.
         planner_lookahead: the symmetry-type footstep planners see the hands' reference
             mid-point shifted by the object reference's travel over this time [s]. Footsteps
             already inside the preview window are committed (1.6 s) and the first step waits
@@ -124,6 +137,8 @@ class CarryConfig:
         stop_position, stop_yaw: the footstep planners' stop thresholds [m], [rad] (unless
             ``walking.planner`` is given). Small, so that a robot keeps walking while the object
             moves: each restart from standing waits for the preview horizon again.
+        max_step: the longest step forward or backward a carrying robot plans [m]: with the
+            CoM at the carry height, a 0.25 m step straightens both knees onto their limit.
     """
 
     controller: str = "symmetry"
@@ -136,9 +151,12 @@ class CarryConfig:
     damping: DampingConfig = field(default_factory=DampingConfig)
     step_gain: float = 1.0
     step_damping: float = 0.1
+    footsteps: str = "path"
+    feet_gain: float = 0.5
     planner_lookahead: float = 2.0
     stop_position: float = 1e-3
     stop_yaw: float = 1e-3
+    max_step: float = 0.15
 
     def __post_init__(self) -> None:
         if self.controller not in CONTROLLERS:
@@ -147,9 +165,11 @@ class CarryConfig:
             )
         if not (math.isfinite(self.speed) and abs(self.speed) <= 0.5):
             raise ValueError(f"speed must be a finite |v| ≤ 0.5 m/s, got {self.speed}")
+        if self.footsteps not in ("path", "planner"):
+            raise ValueError(f"footsteps must be 'path' or 'planner', got {self.footsteps!r}")
         if not (math.isfinite(self.start_time) and self.start_time >= 0.0):
             raise ValueError(f"start_time must be ≥ 0 s, got {self.start_time}")
-        for name in ("step_gain", "step_damping", "planner_lookahead"):
+        for name in ("step_gain", "step_damping", "planner_lookahead", "feet_gain"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be finite and ≥ 0, got {value}")
@@ -230,10 +250,16 @@ class CarryController:
         self.walkers = [WalkingController(model, feet[i], cfg.walking) for i in range(n)]
         if cfg.walking.planner is None:
             for walker in self.walkers:
+                planner = walker.planner_config
                 walker.planner_config = replace(
-                    walker.planner_config,
+                    planner,
                     stop_position=cfg.stop_position,
-                    stop_yaw=min(cfg.stop_yaw, walker.planner_config.start_yaw),
+                    stop_yaw=min(cfg.stop_yaw, planner.start_yaw),
+                    limits=replace(
+                        planner.limits,
+                        max_forward=min(planner.limits.max_forward, cfg.max_step),
+                        max_backward=min(planner.limits.max_backward, cfg.max_step),
+                    ),
                 )
         positions = hand_positions.reshape(self.p, 3)
         rotations = hand_rotations.reshape(self.p, 3, 3)
@@ -260,6 +286,7 @@ class CarryController:
         self._lf_hands = positions.copy()  # world hand references of the leader–follower mode
         self._com0: list[np.ndarray | None] = [None] * n
         self._com_last: list[np.ndarray | None] = [None] * n
+        self._feet_mid: list[np.ndarray | None] = [None] * n
         self._step_error_prev = np.zeros((n, 3))
         self._time = 0.0
 
@@ -268,6 +295,29 @@ class CarryController:
         """r_O^des(t) [m]: the straight path along +x."""
         travel = self.config.speed * max(0.0, t - self.config.start_time)
         return self.object_position0 + np.array([travel, 0.0, 0.0])
+
+    def object_velocity(self, t: float) -> np.ndarray:
+        """ṙ_O^des(t) [m/s]."""
+        moving = t >= self.config.start_time
+        return np.array([self.config.speed if moving else 0.0, 0.0, 0.0])
+
+    def _path_velocity(self, i: int, reference_pose: np.ndarray, t_next: float) -> tuple:
+        """Forward speed and yaw rate of robot i in the "path" footstep mode."""
+        cfg = self.config
+        walking = cfg.walking
+        # the gait's first step from standing waits start_delay + start_double_support
+        lead = walking.start_delay + walking.start_double_support
+        velocity = self.object_velocity(t_next + lead)
+        heading = float(self.walkers[i].initial_feet[0, 2])
+        forward = np.array([math.cos(heading), math.sin(heading)])
+        speed = float(velocity[:2] @ forward)
+        # correct only once the object moves: a correction while standing would start the gait
+        # early, stepping in place, and every later speed change would then wait for the
+        # footsteps already committed in the preview window
+        if self._feet_mid[i] is not None and t_next >= cfg.start_time:
+            error = reference_pose[:2] - self._feet_mid[i]
+            speed += cfg.feet_gain * float(error @ forward)
+        return speed, 0.0
 
     def _feet_reference(self, i: int, right: np.ndarray, left: np.ndarray) -> np.ndarray:
         hands = reference_pose_from_hands(right, left)
@@ -353,12 +403,24 @@ class CarryController:
             outputs = []
             for i, walker in enumerate(self.walkers):
                 right, left = 2 * i, 2 * i + 1
-                reference_pose = self._feet_reference(
-                    i, law.hand_positions[right] + ahead, law.hand_positions[left] + ahead
-                )
+                if self.config.footsteps == "path":
+                    reference_pose = self._offset_reference(
+                        self._feet_reference(
+                            i, law.hand_positions[right], law.hand_positions[left]
+                        ),
+                        i,
+                        residual,
+                    )
+                    base_velocity, reference = self._path_velocity(i, reference_pose, t_next), None
+                else:
+                    reference_pose = self._feet_reference(
+                        i, law.hand_positions[right] + ahead, law.hand_positions[left] + ahead
+                    )
+                    base_velocity = None
+                    reference = self._offset_reference(reference_pose, i, residual)
                 command = WalkingCommand(
-                    base_velocity=None,
-                    reference_pose=self._offset_reference(reference_pose, i, residual),
+                    base_velocity=base_velocity,
+                    reference_pose=reference,
                     hand_targets=(
                         self._hand_pose(
                             law.hand_positions[right], law.hand_rotations[right], right, residual
@@ -369,7 +431,10 @@ class CarryController:
                     ),
                     hand_wrenches=env_on_hands[right : left + 1],
                 )
-                outputs.append(walker.step(readings[i], command))
+                output = walker.step(readings[i], command)
+                feet = output.diagnostics.feet_planned
+                self._feet_mid[i] = 0.5 * (feet[0, :2] + feet[1, :2])
+                outputs.append(output)
         self._time = t_next
         diagnostics = CarryDiagnostics(
             time=self._time,
