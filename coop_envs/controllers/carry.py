@@ -109,7 +109,10 @@ class CarryConfig:
             default lets the gaits start (their first step waits for the preview horizon).
         symmetry: gains of the symmetry-type law (``force_control`` is overridden by
             ``controller``).
-        walking: each robot's walking controller.
+        walking: each robot's walking controller. Default without the null-space posture
+            regulariser: the hand tasks fix the arms, and the regulariser's pull leaks through
+            the damped null space into the hands (measured: with weight 0.1, toward either the
+            half-sitting or the grasp posture, two robots fall within 7 s).
         leader: index of the leader robot (leader–follower only).
         impedance: the leader's arm impedance.
         damping: the followers' arm damping.
@@ -145,7 +148,9 @@ class CarryConfig:
     speed: float = 0.1
     start_time: float = 2.0
     symmetry: SymmetryConfig = field(default_factory=SymmetryConfig)
-    walking: WalkingControllerConfig = field(default_factory=WalkingControllerConfig)
+    walking: WalkingControllerConfig = field(
+        default_factory=lambda: WalkingControllerConfig(posture_weight=0.0)
+    )
     leader: int = 0
     impedance: ImpedanceConfig = field(default_factory=ImpedanceConfig)
     damping: DampingConfig = field(default_factory=DampingConfig)
@@ -281,8 +286,8 @@ class CarryController:
             self._feet_from_hands.append(
                 _planar_compose(_planar_inverse(hands), np.array([*middle, heading]))
             )
-        self._impedance = ArmImpedanceLaw(2, cfg.impedance)
-        self._damping = [ArmDampingLaw(2, cfg.damping) for _ in range(n)]
+        self._impedance = ArmImpedanceLaw(1, cfg.impedance)
+        self._damping = [ArmDampingLaw(1, cfg.damping) for _ in range(n)]
         self._lf_hands = positions.copy()  # world hand references of the leader–follower mode
         self._com0: list[np.ndarray | None] = [None] * n
         self._com_last: list[np.ndarray | None] = [None] * n
@@ -448,10 +453,13 @@ class CarryController:
         return outputs, diagnostics
 
     def _step_leader_follower(self, readings, hand_wrenches, residual: TeamResidual):
+        """§6.4.4. The arm laws act on each robot's resultant hand force: both hands of a robot
+        move together and keep their orientations. (Per-hand laws are unstable here: the two
+        hands of one robot are coupled through the welded object with a stiffness of order
+        1e6 N/m, far beyond what a damping law at a 5 ms period can follow.)"""
         cfg = self.config
-        weight_share = np.zeros(6)
-        weight_share[2] = self.object_mass * _GRAVITY / self.p  # hand on object, {W}
-        error = hand_wrench_world(self.hand_rotations0, hand_wrenches) - weight_share  # (p, 6)
+        weight_share = self.object_mass * _GRAVITY / self.p  # each hand holds this up [N]
+        force_world = hand_wrench_world(self.hand_rotations0, hand_wrenches)[:, :3]  # (p, 3)
         outputs = []
         for i, walker in enumerate(self.walkers):
             rows = slice(2 * i, 2 * i + 2)
@@ -459,56 +467,49 @@ class CarryController:
             if self._com0[i] is not None:
                 moved[:2] = self._com_last[i][:2] - self._com0[i][:2]
             nominal = self.hand_positions0[rows] + moved  # hands carried with the body
+            error = np.zeros((1, 6))  # resultant hand-on-object force minus the weight share
+            error[0, :3] = force_world[rows].sum(axis=0)
+            error[0, 2] -= 2.0 * weight_share
             if i == cfg.leader:
-                offsets = self._impedance.step(error[rows])
-                self._lf_hands[rows] = nominal + offsets.translation
+                offset = self._impedance.step(error).translation[0]
+                self._lf_hands[rows] = nominal + offset
                 heading = float(walker.initial_feet[0, 2])
                 moving = self._time + self.period > cfg.start_time
-                velocity = (cfg.speed * math.cos(heading), 0.0) if moving else (0.0, 0.0)
-                rotations = offsets.rotation @ self.hand_rotations0[rows]
+                velocity = (cfg.speed if moving else 0.0, 0.0)
                 if residual.footstep_offsets is not None:  # the leader walks by velocity
                     velocity = (
                         velocity[0] + residual.footstep_offsets[i, 0] / cfg.walking.single_support,
                         residual.footstep_offsets[i, 2] / cfg.walking.single_support,
                     )
-                command = WalkingCommand(
-                    base_velocity=velocity,
-                    hand_targets=(
-                        self._hand_pose(self._lf_hands[2 * i], rotations[0], 2 * i, residual),
-                        self._hand_pose(
-                            self._lf_hands[2 * i + 1], rotations[1], 2 * i + 1, residual
-                        ),
-                    ),
-                    hand_wrenches=-np.tile(weight_share, (2, 1)),
-                )
+                velocity = (velocity[0] * (1.0 if math.cos(heading) >= 0 else -1.0), velocity[1])
+                command = WalkingCommand(base_velocity=velocity)
             else:
-                hands = self._lf_hands[rows] - self.period * error[rows, :3] / cfg.damping.damping
-                offset = hands - nominal  # ΔX of (6.90), per hand, bounded by the arms' reach
-                norms = np.linalg.norm(offset, axis=1, keepdims=True)
-                offset *= np.minimum(1.0, cfg.damping.max_offset / np.maximum(norms, 1e-300))
+                offset = self._damping[i].step(error).translation[0]  # ΔX of (6.90)
                 self._lf_hands[rows] = nominal + offset
-                delta = offset.mean(axis=0)  # the hands' mid-point displacement
-                rate = (delta - self._step_error_prev[i]) / self.period
-                self._step_error_prev[i] = delta
-                step = cfg.step_gain * delta + cfg.step_damping * rate  # (6.90), planar part
+                rate = (offset - self._step_error_prev[i]) / self.period
+                self._step_error_prev[i] = offset
+                step = cfg.step_gain * offset + cfg.step_damping * rate  # (6.90), planar part
                 neutral = self._feet_reference(i, nominal[0], nominal[1])
                 reference_pose = neutral + np.array([step[0], step[1], 0.0])
                 command = WalkingCommand(
                     base_velocity=None,
                     reference_pose=self._offset_reference(reference_pose, i, residual),
-                    hand_targets=(
-                        self._hand_pose(
-                            self._lf_hands[2 * i], self.hand_rotations0[2 * i], 2 * i, residual
-                        ),
-                        self._hand_pose(
-                            self._lf_hands[2 * i + 1],
-                            self.hand_rotations0[2 * i + 1],
-                            2 * i + 1,
-                            residual,
-                        ),
-                    ),
-                    hand_wrenches=-np.tile(weight_share, (2, 1)),
                 )
+            command = replace(
+                command,
+                hand_targets=(
+                    self._hand_pose(
+                        self._lf_hands[2 * i], self.hand_rotations0[2 * i], 2 * i, residual
+                    ),
+                    self._hand_pose(
+                        self._lf_hands[2 * i + 1],
+                        self.hand_rotations0[2 * i + 1],
+                        2 * i + 1,
+                        residual,
+                    ),
+                ),
+                hand_wrenches=np.tile([0.0, 0.0, -weight_share, 0.0, 0.0, 0.0], (2, 1)),
+            )
             output = walker.step(readings[i], command)
             self._com_last[i] = output.diagnostics.com_planned.copy()
             if self._com0[i] is None:

@@ -66,9 +66,9 @@ class ImpedanceConfig:
     """Leader arm impedance per axis: mass [kg | kg·m²], damping [N·s/m | N·m·s/rad] and
     stiffness [N/m | N·m/rad], for translation and rotation; ``period`` the control period [s]."""
 
-    mass: float = 5.0
-    damping: float = 400.0
-    stiffness: float = 2000.0
+    mass: float = 20.0
+    damping: float = 4000.0
+    stiffness: float = 4000.0
     rot_mass: float = 0.2
     rot_damping: float = 20.0
     rot_stiffness: float = 100.0
@@ -86,7 +86,7 @@ class DampingConfig:
     the drift of each hand reference from nominal [m] (the reach of the arms: the reference is
     held at the bound, documented clip)."""
 
-    damping: float = 300.0
+    damping: float = 6000.0
     rot_damping: float = 15.0
     period: float = 0.005
     max_offset: float = 0.12

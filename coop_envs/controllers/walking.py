@@ -122,7 +122,11 @@ class WalkingControllerConfig:
             committed ones: enough to fill the preview window).
         ik_iterations: warm-started IK updates per period.
         ik_damping: λ of the damped least squares.
-        posture_weight: null-space pull toward the half-sitting posture.
+        posture_weight: null-space pull toward the nominal posture.
+        posture: the nominal posture of that pull: ``"half_sitting"`` (the model's), or
+            ``"initial"``, the posture measured by the encoders at the first period (for a
+            robot that starts in a task posture, e.g. holding an object: pulling its arms
+            toward half-sitting leaks through the damped null space into its hands).
         dcm_gain: k_ξ of the DCM feedback [1/s]; 0 with ``dcm_feedback`` False uses the planned
             ZMP as the desired one.
         dcm_feedback: whether the desired ZMP follows the measured DCM.
@@ -152,6 +156,7 @@ class WalkingControllerConfig:
     ik_iterations: int = 2
     ik_damping: float = 1e-2
     posture_weight: float = 0.1
+    posture: str = "half_sitting"
     dcm_gain: float = 2.0
     dcm_feedback: bool = True
     zmp_margin: float = 0.02
@@ -180,6 +185,10 @@ class WalkingControllerConfig:
             "contact_fraction",
         ):
             _positive(owner, name, getattr(self, name))
+        if self.posture not in ("half_sitting", "initial"):
+            raise ControllerConfigError(
+                f"{owner}.posture must be 'half_sitting' or 'initial', got {self.posture!r}"
+            )
         for name in ("posture_weight", "dcm_gain", "zmp_margin"):
             _positive(owner, name, getattr(self, name), allow_zero=True)
         for name in ("preview_horizon", "ik_iterations", "velocity_steps"):
@@ -548,6 +557,8 @@ class WalkingController:
             np.array([*middle, heading]), feet_plan, self.planner_config
         )
         self._q_ref = self._initial_reference(q, com, feet_plan, heading)
+        if cfg.posture == "initial":
+            self.ik.nominal_posture = self._q_ref.copy()
 
     def _initial_reference(self, q, com, feet_plan, heading) -> np.ndarray:
         """The reference configuration at the start: the estimated posture with both soles
