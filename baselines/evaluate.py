@@ -22,7 +22,7 @@ Metrics (DESIGN.md, computed by :mod:`coop_envs.metrics`):
 
 * per robot: ``fell``, ``time_of_fall_s``, ``zmp_margin_min_m``, ``zmp_margin_mean_m`` — the
   ZMP from the ankle F/T against the support polygon of the soles that carry load (ground-truth
-  sole poses);
+  sole poses), counted from 0.3 s (the ``grasp`` keyframe's contacts settle first);
 * for the team: the internal wrenches F^I measured from the wrist F/T (hand wrenches mapped to O
   with the true hand and object poses, (6.38), split with the team basis, (6.65)); for each
   labelled internal wrench and for the team (the largest of them at each sample): the force
@@ -68,6 +68,10 @@ from coop_envs.spatial import wrenches_to_point
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
 
 __all__ = ["compare", "main", "run_carry"]
+
+# The ZMP margin is counted from this time [s]: the keyframe's contacts settle first, as in
+# baselines.walk.
+_SETTLE_S = 0.3
 
 
 def _unstable(data: mujoco.MjData) -> str | None:
@@ -202,7 +206,7 @@ def run_carry(
         zmp = readout.zmp(data, reading)
         bounds = np.full((n, 2), np.nan)
         for i in range(n):
-            if bool(zmp.valid[i]):
+            if bool(zmp.valid[i]) and t_end > _SETTLE_S:
                 polygon = support_polygon(sole_poses(scene, data, i), zmp.in_contact[i], sole)
                 margins[k, i] = signed_distance(zmp.zmp[i, :2], polygon)
                 bounds[i] = polygon[:, 0].min(), polygon[:, 0].max()
@@ -395,6 +399,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--push-force", type=float, default=20.0, help="push on the object [N]")
     parser.add_argument("--spike-threshold", type=float, default=50.0, help="[N]")
     parser.add_argument("--compare", action="store_true", help="run all three controllers")
+    parser.add_argument("--workers", type=int, default=1, help="processes for --compare")
     parser.add_argument("--json", required=True, metavar="PATH")
     parser.add_argument("--table", metavar="PATH", help="markdown table of --compare")
     parser.add_argument("--plot", metavar="DIR", help="write PNG plots here")
@@ -403,7 +408,9 @@ def main(argv: list[str] | None = None) -> int:
     common = {"push_force": args.push_force, "spike_threshold": args.spike_threshold}
     if args.compare:
         seeds = args.seeds if args.seeds else [args.seed]
-        comparison = compare(args.robots, seeds, args.speed, args.duration, **common)
+        comparison = compare(
+            args.robots, seeds, args.speed, args.duration, workers=args.workers, **common
+        )
         Path(args.json).write_text(json.dumps(comparison, indent=2, default=_to_json))
         table = markdown_table(comparison)
         print(table)

@@ -45,7 +45,8 @@ def test_control_step_reproduces_run_carry(baseline):
     series = baseline["series"]
     np.testing.assert_array_equal(np.array(objects), series["object"])
     np.testing.assert_array_equal(np.array(internal), series["internal"])
-    assert np.nanmin(np.array(margins), axis=0) == pytest.approx(
+    settled = np.array(margins)[60:]  # run_carry counts the margin from 0.3 s (60 periods)
+    assert np.nanmin(settled, axis=0) == pytest.approx(
         [m["zmp_margin_min_m"] for m in baseline["robots_metrics"]], abs=0.0
     )
     assert core.perturbation.push_time == baseline["push"]["time_s"]

@@ -416,16 +416,17 @@ class CarryController:
                         i,
                         residual,
                     )
-                    base_velocity, reference = self._path_velocity(i, reference_pose, t_next), None
+                    base_velocity = self._path_velocity(i, reference_pose, t_next)
+                    planner_reference = None
                 else:
                     reference_pose = self._feet_reference(
                         i, law.hand_positions[right] + ahead, law.hand_positions[left] + ahead
                     )
                     base_velocity = None
-                    reference = self._offset_reference(reference_pose, i, residual)
+                    planner_reference = self._offset_reference(reference_pose, i, residual)
                 command = WalkingCommand(
                     base_velocity=base_velocity,
-                    reference_pose=reference,
+                    reference_pose=planner_reference,
                     hand_targets=(
                         self._hand_pose(
                             law.hand_positions[right], law.hand_rotations[right], right, residual

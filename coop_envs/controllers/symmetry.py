@@ -54,9 +54,10 @@ class SymmetryConfig:
 
     Attributes:
         force_gain: K_F for the internal *force* rows of (6.85) [m/N per control period]. The
-            default is a fifth of the measured stability limit of two HRP-2-class robots welded
-            to the box at a 5 ms period (2e-6 m/N oscillates at the Nyquist rate: the vertical
-            grasp stiffness through the stiff arm servos is of the order of 1e6 N/m).
+            integral law is stable while k K_F < 2 for the grasp stiffness k, which through the
+            stiff arm servos and the welds is of the order of 1e6 N/m: measured at a 5 ms period,
+            two HRP-2-class robots oscillate at the Nyquist rate with 2e-6 m/N and four already
+            with 4e-7 m/N; the default 1e-7 m/N is stable for both teams.
         moment_gain: K_F for the internal *moment* rows [rad/(N·m) per control period].
         position_gain: the fraction of the object pose error of the reference sticks corrected
             per control period, in (0, 1]; 1 is (6.83) as printed (dead-beat on the reference).
@@ -70,8 +71,8 @@ class SymmetryConfig:
         max_step_rotation: the same for the rotation [rad].
     """
 
-    force_gain: float = 4e-7
-    moment_gain: float = 1e-5
+    force_gain: float = 1e-7
+    moment_gain: float = 2.5e-6
     position_gain: float = 1.0
     force_control: bool = True
     internal_setpoint: Mapping[str, Sequence[float]] = field(default_factory=dict)
