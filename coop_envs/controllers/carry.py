@@ -475,7 +475,10 @@ class CarryController:
                 offset = self._impedance.step(error).translation[0]
                 self._lf_hands[rows] = nominal + offset
                 heading = float(walker.initial_feet[0, 2])
-                moving = self._time + self.period > cfg.start_time
+                # started one gait start delay early, as the symmetric robots' path mode, so that
+                # its first step lands when the object reference starts
+                lead = cfg.walking.start_delay + cfg.walking.start_double_support
+                moving = self._time + self.period + lead >= cfg.start_time
                 velocity = (cfg.speed if moving else 0.0, 0.0)
                 if residual.footstep_offsets is not None:  # the leader walks by velocity
                     velocity = (
