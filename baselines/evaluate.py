@@ -27,7 +27,8 @@ Metrics (DESIGN.md, computed by :mod:`coop_envs.metrics`):
   with the true hand and object poses, (6.38), split with the team basis, (6.65)); for each
   labelled internal wrench and for the team (the largest of them at each sample): the force
   error's ``peak_N``, ``rms_N`` and ``spikes`` (samples above ``--spike-threshold``, default
-  50 N), the moment error's ``peak_Nm`` and ``rms_Nm``;
+  50 N), the moment error's ``peak_Nm`` and ``rms_Nm``, all from 0.3 s on (the welds of the
+  ``grasp`` keyframe settle with a transient of a few hundred N in the first 50 ms);
 * the object's position and orientation tracking error against the reference (max and RMS) and
   the distance carried along x.
 """
@@ -261,9 +262,10 @@ def run_carry(
         )
     measured = internal[valid]
     measured = measured[np.all(np.isfinite(measured), axis=1)]
+    settled = measured[round(_SETTLE_S / period) :]  # the keyframe's welds settle first
     desired = team.law.internal_desired
-    if measured.shape[0]:
-        per_label = measured.reshape(-1, len(basis.labels), 6)
+    if settled.shape[0]:
+        per_label = settled.reshape(-1, len(basis.labels), 6)
         desired_rows = desired.reshape(len(basis.labels), 6)
         for j, label in enumerate(basis.labels):
             s = internal_wrench_stats(per_label[:, j], desired_rows[j], spike_threshold)

@@ -1,4 +1,4 @@
-"""The ``coop-envs report`` job: every case study agrees, and the CLI writes its JSON."""
+"""The command line: `coop-envs report` (every case study agrees) and `coop-envs demo`."""
 
 import json
 
@@ -19,3 +19,16 @@ def test_report_command_writes_json(tmp_path, capsys):
     records = json.loads(path.read_text(encoding="utf-8"))
     assert {r["section"] for r in records} >= {"§6.2.4, (6.17)–(6.20)", "§6.3.4, (6.48)–(6.49)"}
     assert all(r["agrees"] for r in records)
+
+
+def test_demo_command_writes_metrics_and_plots(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path), "--duration", "2.5"]) == 0
+    assert "symmetry-type carry by 2 humanoids" in capsys.readouterr().out
+    metrics = json.loads((tmp_path / "metrics.json").read_text(encoding="utf-8"))
+    assert metrics["controller"] == "symmetry" and not metrics["fell"]
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == [
+        "internal_wrench_symmetry.png",
+        "object_path_symmetry.png",
+        "zmp_x_symmetry_robot0.png",
+        "zmp_x_symmetry_robot1.png",
+    ]
