@@ -338,19 +338,32 @@ def _summary_row(results: list[dict]) -> dict:
     }
 
 
-def compare(n_robots: int, seeds, speed: float, duration: float, **kwargs) -> dict:
-    """Run every controller on the same seeds; return per-run results and a summary."""
-    runs = {
-        c: [run_carry(n_robots, c, speed, duration, s, **kwargs) for s in seeds]
-        for c in CONTROLLERS
-    }
+def _run_job(job) -> dict:
+    n_robots, controller, speed, duration, seed, kwargs = job
+    return _strip(run_carry(n_robots, controller, speed, duration, seed, **kwargs))
+
+
+def compare(
+    n_robots: int, seeds, speed: float, duration: float, workers: int = 1, **kwargs
+) -> dict:
+    """Run every controller on the same seeds (in ``workers`` processes); return per-run
+    results and a summary."""
+    jobs = [(n_robots, c, speed, duration, s, kwargs) for c in CONTROLLERS for s in seeds]
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            results = list(pool.map(_run_job, jobs))
+    else:
+        results = [_run_job(job) for job in jobs]
+    runs = {c: [r for r in results if r["controller"] == c] for c in CONTROLLERS}
     return {
         "robots": n_robots,
         "seeds": list(seeds),
         "speed_mps": speed,
         "duration_s": duration,
         "summary": {c: _summary_row(r) for c, r in runs.items()},
-        "runs": {c: [_strip(x) for x in r] for c, r in runs.items()},
+        "runs": runs,
     }
 
 
