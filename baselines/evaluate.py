@@ -65,6 +65,7 @@ from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim import Scene, SceneConfig, SensorReadout
 from coop_envs.sim.scene import OBJECT_BODY
 from coop_envs.sim.sensors import SensorReading
+from coop_envs.sim.stability import unstable_reason
 from coop_envs.spatial import wrenches_to_point
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
 
@@ -73,15 +74,6 @@ __all__ = ["compare", "main", "run_carry"]
 # The ZMP margin is counted from this time [s]: the keyframe's contacts settle first, as in
 # baselines.walk.
 _SETTLE_S = 0.3
-
-
-def _unstable(data: mujoco.MjData) -> str | None:
-    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qacc))):
-        return "NaN or inf in qpos/qacc"
-    for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS):
-        if data.warning[w].number > 0:
-            return f"MuJoCo warning {w.name}"
-    return None
 
 
 def _robot_readings(reading: SensorReading, n: int) -> list[RobotReading]:
@@ -189,7 +181,7 @@ def run_carry(
                 else [a + f for a, f in zip(total, sample, strict=True)]
             )
         reading = SensorReading(*(a / n_sub for a in total))
-        reason = _unstable(data)
+        reason = unstable_reason(data)
         k_done = k + 1
         if reason is not None:
             break

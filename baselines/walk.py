@@ -72,6 +72,7 @@ from coop_envs.robot import constants as C
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.scene import Scene, SceneConfig
 from coop_envs.sim.sensors import SensorReading, SensorReadout
+from coop_envs.sim.stability import unstable_reason
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
 
 __all__ = ["VideoUnavailableError", "apply_command", "main", "run_walk", "sole_poses"]
@@ -80,7 +81,6 @@ JSON_KEYS = (
     "fell",
     "time_of_fall_s",
     "unstable",
-    "unstable_reason",
     "distance_m",
     "commanded_distance_m",
     "path_length_m",
@@ -140,15 +140,6 @@ def _perturb(scene: Scene, data: mujoco.MjData, rng: np.random.Generator) -> Non
         lowest = min(lowest, float(world[:, 2].min()))
     data.qpos[index.qpos.start + 2] -= lowest
     mujoco.mj_forward(scene.model, data)
-
-
-def _unstable(data: mujoco.MjData) -> str | None:
-    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qacc))):
-        return "NaN or inf in qpos/qacc"
-    for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS):
-        if data.warning[w].number > 0:
-            return f"MuJoCo warning {w.name}"
-    return None
 
 
 def _unicycle(speed: float, turn_rate: float, duration: float) -> tuple[np.ndarray, float]:
@@ -244,7 +235,7 @@ def run_walk(
                 else [a + f for a, f in zip(total, sample, strict=True)]
             )
         reading = SensorReading(*(a / n_sub for a in total))
-        reason = _unstable(data)
+        reason = unstable_reason(data)
         if reason is None and not all(np.all(np.isfinite(f)) for f in reading):
             reason = "NaN or inf in the sensor readings"
         k_done = k + 1

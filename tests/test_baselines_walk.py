@@ -7,7 +7,6 @@ import os
 import subprocess
 import sys
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -65,14 +64,6 @@ def test_apply_command_writes_the_three_actuator_groups():
 
 
 def test_instability_is_reported_not_raised():
-    scene = Scene(SceneConfig(n_robots=1, with_object=False))
-    data = scene.make_data("stand")
-    assert walk._unstable(data) is None
-    data.qacc[3] = np.nan
-    assert walk._unstable(data) == "NaN or inf in qpos/qacc"
-    data = scene.make_data("stand")
-    data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number = 1
-    assert walk._unstable(data) == "MuJoCo warning mjWARN_BADQACC"
     # an absurd push ends the run as a fall or an instability, never as an exception
     result = walk.run_walk(0.0, 0.0, 1.5, seed=0, push_force=5e4, push_duration=0.2)
     assert result["fell"] or result["unstable"]

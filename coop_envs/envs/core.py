@@ -45,6 +45,7 @@ from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim import Scene, SensorReadout
 from coop_envs.sim.scene import OBJECT_BODY, ConfigError
 from coop_envs.sim.sensors import SensorReading
+from coop_envs.sim.stability import unstable_reason
 from coop_envs.sim.zmp import ZmpEstimate
 from coop_envs.spatial import wrenches_to_point
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
@@ -55,7 +56,6 @@ __all__ = [
     "PeriodRecord",
     "Perturbation",
     "robot_readings",
-    "unstable_reason",
 ]
 
 
@@ -72,26 +72,6 @@ def robot_readings(reading: SensorReading, n: int) -> list[RobotReading]:
         )
         for i in range(n)
     ]
-
-
-# MuJoCo resets the data silently after each of these (and counts it in data.warning)
-_INSTABILITY_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQACC,
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADCTRL,
-)
-
-
-def unstable_reason(data: mujoco.MjData) -> str | None:
-    """Why the physics is no longer trustworthy, or None: NaN/inf in qpos or qacc, or a MuJoCo
-    bad-qacc/qpos/qvel/ctrl warning."""
-    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qacc))):
-        return "NaN or inf in qpos/qacc"
-    for w in _INSTABILITY_WARNINGS:
-        if data.warning[w].number > 0:
-            return f"MuJoCo warning {w.name}"
-    return None
 
 
 class Perturbation(NamedTuple):

@@ -3,7 +3,7 @@
 Termination, checked after every control period, in this order:
 
 * ``"unstable: <why>"``: NaN/inf in qpos/qacc or a MuJoCo bad-qacc/qpos/qvel/ctrl warning
-  (:func:`coop_envs.envs.core.unstable_reason`), a non-finite measurement or reward;
+  (:func:`coop_envs.sim.stability.unstable_reason`), a non-finite measurement or reward;
 * ``"fall: humanoid_<i>[, …]"``: a robot met the :class:`~coop_envs.metrics.FallCriterion`;
 * ``"grasp_overload"``: some measured internal force ‖f^I‖ exceeds ``max_internal_force``.
 
