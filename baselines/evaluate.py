@@ -43,7 +43,6 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from baselines.walk import apply_command, sole_poses
@@ -51,9 +50,9 @@ from coop_envs.controllers.carry import (
     CONTROLLERS,
     CarryConfig,
     CarryController,
-    RobotReading,
     carry_basis,
 )
+from coop_envs.envs.core import robot_readings
 from coop_envs.metrics import (
     FallCriterion,
     internal_wrench_stats,
@@ -64,7 +63,6 @@ from coop_envs.metrics import (
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim import Scene, SceneConfig, SensorReadout
 from coop_envs.sim.scene import OBJECT_BODY
-from coop_envs.sim.sensors import SensorReading
 from coop_envs.sim.stability import unstable_reason
 from coop_envs.spatial import wrenches_to_point
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
@@ -74,20 +72,6 @@ __all__ = ["compare", "main", "run_carry"]
 # The ZMP margin is counted from this time [s]: the keyframe's contacts settle first, as in
 # baselines.walk.
 _SETTLE_S = 0.3
-
-
-def _robot_readings(reading: SensorReading, n: int) -> list[RobotReading]:
-    return [
-        RobotReading(
-            reading.joint_pos[i],
-            reading.joint_vel[i],
-            reading.imu_quat[i],
-            reading.imu_gyro[i],
-            reading.ground_wrench[i],
-            reading.hand_wrench[i],
-        )
-        for i in range(n)
-    ]
 
 
 def run_carry(
@@ -165,22 +149,13 @@ def run_carry(
     wall0 = time.perf_counter()
     for k in range(n_periods):
         t = k * period
-        outputs, diag = team.step(_robot_readings(reading, n))
+        outputs, diag = team.step(robot_readings(reading, n))
         for i, output in enumerate(outputs):
             apply_command(scene, data, i, output)
         timings.append(sum(o.diagnostics.timings.total for o in outputs))
         push_on = push_force > 0 and push_time <= t < push_time + 0.1
         data.xfrc_applied[obj, :3] = push if push_on else 0.0
-        total = None
-        for _ in range(n_sub):
-            mujoco.mj_step(model, data)
-            sample = readout.read(data)
-            total = (
-                [f.copy() for f in sample]
-                if total is None
-                else [a + f for a, f in zip(total, sample, strict=True)]
-            )
-        reading = SensorReading(*(a / n_sub for a in total))
+        reading = readout.step_averaged(data, n_sub)
         reason = unstable_reason(data)
         k_done = k + 1
         if reason is not None:

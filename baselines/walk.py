@@ -225,16 +225,7 @@ def run_walk(
         n_steps += int(diag.touchdown)
         push_on = push_force > 0 and push_time <= t < push_time + push_duration
         data.xfrc_applied[index.waist_body, :3] = push if push_on else 0.0
-        total = None
-        for _ in range(n_sub):
-            mujoco.mj_step(model, data)
-            sample = readout.read(data)
-            total = (
-                [f.copy() for f in sample]
-                if total is None
-                else [a + f for a, f in zip(total, sample, strict=True)]
-            )
-        reading = SensorReading(*(a / n_sub for a in total))
+        reading = readout.step_averaged(data, n_sub)
         reason = unstable_reason(data)
         if reason is None and not all(np.all(np.isfinite(f)) for f in reading):
             reason = "NaN or inf in the sensor readings"

@@ -284,7 +284,7 @@ class CarryCore:
         """One control period of the reference loop (module docstring, steps 1–5)."""
         if self.scene is None:
             raise RuntimeError("call reset() before control_step()")
-        model, data, n = self.model, self.data, self.n
+        data, n = self.data, self.n
         obj = self.object_body
         prof = self.profile.totals
         period = self.config.control_period
@@ -305,16 +305,7 @@ class CarryCore:
             data.ctrl[index.torque_actuators] = output.tau_ff
         data.xfrc_applied[obj, :3] = self.push if self.push_on(t) else 0.0
         w2 = time.perf_counter()
-        total = None
-        for _ in range(n_sub):
-            mujoco.mj_step(model, data)
-            sample = self.readout.read(data)
-            total = (
-                [f.copy() for f in sample]
-                if total is None
-                else [a + f for a, f in zip(total, sample, strict=True)]
-            )
-        self.reading = SensorReading(*(a / n_sub for a in total))
+        self.reading = self.readout.step_averaged(data, n_sub)
         w3 = time.perf_counter()
         prof["physics"] += w3 - w2
         self.period_index += 1

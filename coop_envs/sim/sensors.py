@@ -172,6 +172,23 @@ class SensorReadout:
             hand_wrench=hand,
         )
 
+    def step_averaged(self, data: mujoco.MjData, n_substeps: int) -> SensorReading:
+        """Advance ``n_substeps`` physics steps and return the read-out averaged over them.
+
+        What a controller running once per control period should see: a single sample of the
+        contact and F/T forces aliases badly (DESIGN.md).
+        """
+        total = None
+        for _ in range(n_substeps):
+            mujoco.mj_step(self.model, data)
+            sample = self.read(data)
+            if total is None:
+                total = [field.copy() for field in sample]
+            else:
+                for acc, field in zip(total, sample, strict=True):
+                    acc += field
+        return SensorReading(*(acc / n_substeps for acc in total))
+
     def zmp(self, data: mujoco.MjData, reading: SensorReading | None = None) -> ZmpEstimate:
         """ZMP of every robot from its ankle F/T sensors, batched: fields have leading axis n.
 
