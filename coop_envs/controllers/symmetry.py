@@ -54,11 +54,15 @@ class SymmetryConfig:
 
     Attributes:
         force_gain: K_F for the internal *force* rows of (6.85) [m/N per control period]. The
-            integral law is stable while k K_F < 2 for the grasp stiffness k, which through the
-            stiff arm servos and the welds is of the order of 1e6 N/m: measured at a 5 ms period,
-            two HRP-2-class robots oscillate at the Nyquist rate with 2e-6 m/N and four already
-            with 4e-7 m/N; the default 1e-7 m/N is stable for both teams.
-        moment_gain: K_F for the internal *moment* rows [rad/(N·m) per control period].
+            integral law is stable while k K_F < 2 for the grasp stiffness k, which differs by
+            axis: vertically, through the stiff arm servos and the welds, it is of the order of
+            1e6 N/m (measured at a 5 ms period: two HRP-2-class robots oscillate at the Nyquist
+            rate with 2e-6 m/N along z, four already with 4e-7 m/N), horizontally it is far
+            lower (x and y stay stable up to 3e-6 m/N and oscillate at 1e-5 m/N with two
+            robots). The default (3e-6, 3e-6, 1e-7) m/N is stable for both teams.
+            One number, or three for the x, y, z rows in {W}.
+        moment_gain: K_F for the internal *moment* rows [rad/(N·m) per control period]; one or
+            three numbers.
         position_gain: the fraction of the object pose error of the reference sticks corrected
             per control period, in (0, 1]; 1 is (6.83) as printed (dead-beat on the reference).
         force_control: False selects S = 0 (position only, the ablation of Fig. 6.25).
@@ -71,8 +75,8 @@ class SymmetryConfig:
         max_step_rotation: the same for the rotation [rad].
     """
 
-    force_gain: float = 1e-7
-    moment_gain: float = 2.5e-6
+    force_gain: float | tuple[float, float, float] = (3e-6, 3e-6, 1e-7)
+    moment_gain: float | tuple[float, float, float] = 2.5e-6
     position_gain: float = 1.0
     force_control: bool = True
     internal_setpoint: Mapping[str, Sequence[float]] = field(default_factory=dict)
@@ -81,7 +85,14 @@ class SymmetryConfig:
     max_step_rotation: float = 1e-2
 
     def __post_init__(self) -> None:
-        for name in ("force_gain", "moment_gain", "max_step_translation", "max_step_rotation"):
+        for name in ("force_gain", "moment_gain"):
+            value = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (3,))
+            if not (np.all(np.isfinite(value)) and np.all(value >= 0.0)):
+                raise ValueError(
+                    f"SymmetryConfig.{name} must be one or three finite numbers ≥ 0 (x, y, z in "
+                    f"{{W}}), got {getattr(self, name)}"
+                )
+        for name in ("max_step_translation", "max_step_rotation"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0.0):
                 raise ValueError(f"SymmetryConfig.{name} must be finite and ≥ 0, got {value}")
@@ -167,7 +178,13 @@ class SymmetryLaw:
         for label, wrench in cfg.internal_setpoint.items():
             internal_des[basis.index(label)] = wrench
         self.internal_desired = internal_des.ravel()  # (6(p−1),)
-        gains = np.tile(np.r_[np.full(3, cfg.force_gain), np.full(3, cfg.moment_gain)], p - 1)
+        gains = np.tile(
+            np.r_[
+                np.broadcast_to(np.asarray(cfg.force_gain, dtype=float), (3,)),
+                np.broadcast_to(np.asarray(cfg.moment_gain, dtype=float), (3,)),
+            ],
+            p - 1,
+        )
         self._force_gains = gains  # (6(p−1),)
         self._hand_positions = np.zeros((p, 3))
         self._hand_rotations = np.tile(np.eye(3), (p, 1, 1))
