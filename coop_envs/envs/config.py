@@ -92,7 +92,8 @@ class EnvConfig:
 
     Termination and truncation:
         max_internal_force: the grasp is overloaded when any internal force ‖f^I‖ exceeds it [N]
-            (10 kN by default: today's analytic controller still shows kN transients).
+            (10 kN by default: two orders of magnitude above the 40–100 N internal-force peaks of
+            the analytic controller, so that only a grasp being torn ends an episode).
         fall_height_fraction, fall_tilt_limit: :class:`~coop_envs.metrics.FallCriterion`.
         max_cycles: truncation after this many decision steps.
 
