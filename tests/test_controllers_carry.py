@@ -9,6 +9,9 @@ import pytest
 import coop_envs.controllers.carry as carry_module
 from baselines.evaluate import run_carry
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig, carry_basis
+from coop_envs.sim import Scene, SceneConfig, SensorReadout
+from coop_envs.sim.scene import OBJECT_BODY
+from coop_envs.spatial import wrenches_to_point
 
 
 @pytest.fixture(scope="module", params=CONTROLLERS)
@@ -34,14 +37,28 @@ def test_symmetry_tracks_the_object_and_holds_internal_forces():
         assert robot["zmp_margin_min_m"] > 0.0
 
 
-def test_team_basis_split_recomposes_the_measured_wrenches(short_run):
+def test_team_basis_split_recomposes_the_measured_wrenches():
+    """Wrist F/T wrenches of two humanoids holding the box, mapped to O (6.38): the team basis
+    splits them into F^A and F^I (6.65) and recomposes them exactly; F^A carries the weight."""
+    scene = Scene(SceneConfig(n_robots=2))
+    data = scene.make_data("grasp")
+    readout = SensorReadout(scene)
+    hold = readout.read(data).joint_pos
+    for _ in range(60):  # 0.3 s holding the keyframe posture
+        scene.set_servo(data, hold)
+        reading = readout.step_averaged(data, scene.n_substeps)
+    sites = np.concatenate([r.grasp_sites for r in scene.robots])
+    obj = scene.model.body(OBJECT_BODY).id
+    wrench_object = wrenches_to_point(
+        data.site_xmat[sites].reshape(4, 3, 3),
+        data.site_xpos[sites] - data.xpos[obj],
+        reading.hand_wrench.reshape(4, 6),
+    ).ravel()
     basis = carry_basis(2)
-    controller_fi = short_run["series"]["controller_fi"]
-    # the controller's own split (measured hand wrenches, its reference poses) recomposes
-    for internal in controller_fi[::50]:
-        stacked = basis.compose(np.zeros(6), internal)
-        _, again = basis.split(stacked)
-        np.testing.assert_allclose(again, internal, atol=1e-9)
+    applied, internal = basis.split(wrench_object)
+    np.testing.assert_allclose(basis.compose(applied, internal), wrench_object, atol=1e-9)
+    mass = scene.model.body(OBJECT_BODY).mass[0]
+    assert applied[2] == pytest.approx(mass * 9.81, rel=0.02)
     assert basis.labels == ("12", "34", "AB")
 
 
