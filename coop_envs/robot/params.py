@@ -54,6 +54,20 @@ def _deg(*values: float) -> tuple[float, ...]:
     return tuple(math.radians(v) for v in values)
 
 
+# the link masses of one leg and one arm (``mass_<key>`` fields), for totals and scaling
+_LEG_MASS_KEYS = ("hip_yaw", "hip_roll", "thigh", "shank", "ankle_pitch", "ankle_roll", "foot")
+_ARM_MASS_KEYS = (
+    "shoulder_pitch",
+    "shoulder_roll",
+    "upper_arm",
+    "forearm",
+    "wrist_yaw",
+    "wrist_pitch",
+    "wrist_roll",
+    "hand",
+)
+
+
 @dataclass(frozen=True)
 class HumanoidParams:
     """Every number of one humanoid model. Lengths [m], masses [kg], angles [rad].
@@ -182,23 +196,8 @@ class HumanoidParams:
     @property
     def total_mass(self) -> float:
         """Sum of all link masses [kg]."""
-        leg = sum(
-            getattr(self, f"mass_{k}")
-            for k in ("hip_yaw", "hip_roll", "thigh", "shank", "ankle_pitch", "ankle_roll", "foot")
-        )
-        arm = sum(
-            getattr(self, f"mass_{k}")
-            for k in (
-                "shoulder_pitch",
-                "shoulder_roll",
-                "upper_arm",
-                "forearm",
-                "wrist_yaw",
-                "wrist_pitch",
-                "wrist_roll",
-                "hand",
-            )
-        )
+        leg = sum(getattr(self, f"mass_{k}") for k in _LEG_MASS_KEYS)
+        arm = sum(getattr(self, f"mass_{k}") for k in _ARM_MASS_KEYS)
         body = self.mass_waist + self.mass_chest_yaw + self.mass_chest + self.mass_head
         return body + 2.0 * (leg + arm)
 
@@ -378,17 +377,7 @@ def _hoap2_params() -> HumanoidParams:
         forearm_length=0.100,
     )
     # masses: HOAP-2's pelvis, torso, head, per-leg and per-arm totals, split like HRP-2's links
-    leg_keys = ("hip_yaw", "hip_roll", "thigh", "shank", "ankle_pitch", "ankle_roll", "foot")
-    arm_keys = (
-        "shoulder_pitch",
-        "shoulder_roll",
-        "upper_arm",
-        "forearm",
-        "wrist_yaw",
-        "wrist_pitch",
-        "wrist_roll",
-        "hand",
-    )
+    leg_keys, arm_keys = _LEG_MASS_KEYS, _ARM_MASS_KEYS
     hrp2_leg = sum(getattr(p, f"mass_{k}") for k in leg_keys)
     hrp2_arm = sum(getattr(p, f"mass_{k}") for k in arm_keys)
     values.update({f"mass_{k}": getattr(p, f"mass_{k}") * 1.27 / hrp2_leg for k in leg_keys})
