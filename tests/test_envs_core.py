@@ -23,7 +23,7 @@ def test_other_controllers_reproduce_run_carry(controller):
     core = CarryCore(EnvConfig(controller=controller, decision_period=0.005, max_cycles=20))
     core.reset(np.random.default_rng(1))
     internal = []
-    for _ in range(20):  # run_carry stops at the first fall (today's controllers may fall)
+    for _ in range(20):  # run_carry stops at the first fall, so stop the core there too
         record = core.control_step(None)
         internal.append(record.internal)
         if record.fell.any():
