@@ -67,7 +67,15 @@ from coop_envs.sim.stability import unstable_reason
 from coop_envs.spatial import wrenches_to_point
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
 
-__all__ = ["compare", "main", "run_carry"]
+__all__ = [
+    "compare",
+    "main",
+    "markdown_table",
+    "run_carry",
+    "summary_row",
+    "to_json",
+    "without_series",
+]
 
 # The ZMP margin is counted from this time [s]: the keyframe's contacts settle first, as in
 # baselines.walk.
@@ -273,11 +281,11 @@ def _render(renderer, data, body):
     return render(renderer, data, body)
 
 
-def _strip(result: dict) -> dict:
+def without_series(result: dict) -> dict:
     return {k: v for k, v in result.items() if k != "series"}
 
 
-def _summary_row(results: list[dict]) -> dict:
+def summary_row(results: list[dict]) -> dict:
     """Aggregate of one controller over seeds."""
     falls = sum(r["fell"] for r in results)
     margins = [
@@ -307,7 +315,7 @@ def _summary_row(results: list[dict]) -> dict:
 
 def _run_job(job) -> dict:
     n_robots, controller, speed, duration, seed, kwargs = job
-    return _strip(run_carry(n_robots, controller, speed, duration, seed, **kwargs))
+    return without_series(run_carry(n_robots, controller, speed, duration, seed, **kwargs))
 
 
 def compare(
@@ -329,7 +337,7 @@ def compare(
         "seeds": list(seeds),
         "speed_mps": speed,
         "duration_s": duration,
-        "summary": {c: _summary_row(r) for c, r in runs.items()},
+        "summary": {c: summary_row(r) for c, r in runs.items()},
         "runs": runs,
     }
 
@@ -360,7 +368,7 @@ def markdown_table(comparison: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _to_json(value):
+def to_json(value):
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
@@ -393,7 +401,7 @@ def main(argv: list[str] | None = None) -> int:
         comparison = compare(
             args.robots, seeds, args.speed, args.duration, workers=args.workers, **common
         )
-        Path(args.json).write_text(json.dumps(comparison, indent=2, default=_to_json))
+        Path(args.json).write_text(json.dumps(comparison, indent=2, default=to_json))
         table = markdown_table(comparison)
         print(table)
         if args.table:
@@ -417,7 +425,7 @@ def main(argv: list[str] | None = None) -> int:
         from baselines.carry_plots import plot_run
 
         plot_run(result, args.plot)
-    Path(args.json).write_text(json.dumps(_strip(result), indent=2, default=_to_json))
+    Path(args.json).write_text(json.dumps(without_series(result), indent=2, default=to_json))
     summary = {
         "fell": result["fell"],
         "internal_team": result["internal"].get("team"),
@@ -425,7 +433,7 @@ def main(argv: list[str] | None = None) -> int:
         "distance_carried_m": result["distance_carried_m"],
         "real_time_factor": result["real_time_factor"],
     }
-    print(json.dumps(summary, indent=2, default=_to_json))
+    print(json.dumps(summary, indent=2, default=to_json))
     return 0
 
 

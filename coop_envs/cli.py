@@ -15,13 +15,13 @@ from pathlib import Path
 
 def _demo(out: str, duration: float, seed: int) -> int:
     from baselines.carry_plots import plot_run
-    from baselines.evaluate import _strip, _to_json, run_carry
+    from baselines.evaluate import run_carry, to_json, without_series
 
     directory = Path(out)
     directory.mkdir(parents=True, exist_ok=True)
     result = run_carry(2, "symmetry", 0.1, duration, seed, record=True)
     metrics = directory / "metrics.json"
-    metrics.write_text(json.dumps(_strip(result), indent=2, default=_to_json))
+    metrics.write_text(json.dumps(without_series(result), indent=2, default=to_json))
     plots = plot_run(result, directory)
     team = result["internal"]["team"]
     margins = [round(1e3 * r["zmp_margin_min_m"], 1) for r in result["robots_metrics"]]

@@ -1,0 +1,109 @@
+"""Evaluation: the zero residual reproduces baselines.evaluate, a policy against it, the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from baselines.evaluate import run_carry
+from training.evaluate import compare_policies, load_run, main, run_episode
+from training.train import TrainArgs, train
+
+ENV = {"max_cycles": 25}  # 0.5 s: 100 control periods, 40 of them after the 0.3 s settling
+
+
+@pytest.fixture(scope="module")
+def model_path(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    overrides = (
+        "ppo.n_steps=8",
+        "ppo.batch_size=16",
+        "ppo.n_epochs=1",
+        "ppo.policy_kwargs.net_arch=[8]",
+        "env_kwargs.max_cycles=25",
+        "eval_episodes=0",
+    )
+    train(
+        TrainArgs(
+            timesteps=16,
+            out=str(out),
+            overrides=overrides,
+            n_envs=1,
+            subprocess=False,
+            progress_bar=False,
+        )
+    )
+    return out / "model.zip"
+
+
+def test_zero_residual_reproduces_the_analytic_baseline():
+    seed = 4
+    ours = run_episode(ENV, seed)
+    reference = run_carry(duration=0.5, seed=seed)
+    for key in ("object_mass_kg", "fell", "object_position_error_max_m", "distance_carried_m"):
+        assert ours[key] == pytest.approx(reference[key], rel=1e-12, abs=1e-15), key
+    assert ours["push"] == pytest.approx(reference["push"])
+    assert ours["internal_labels"] == reference["internal_labels"]
+    for label in ("team", *reference["internal_labels"]):
+        assert ours["internal"][label] == pytest.approx(reference["internal"][label], rel=1e-9)
+    for a, b in zip(ours["robots_metrics"], reference["robots_metrics"], strict=True):
+        assert a["fell"] is b["fell"] is False and a["time_of_fall_s"] is b["time_of_fall_s"]
+        for key in ("zmp_margin_min_m", "zmp_margin_mean_m"):
+            assert a[key] == pytest.approx(b[key], rel=1e-9), key
+    assert ours["decision_steps"] == 25 and ours["sim_s"] == pytest.approx(0.5)
+
+
+def test_a_residual_changes_the_metrics_and_is_recorded():
+    push = run_episode(ENV, 4, lambda obs: np.full((obs.shape[0], 21), 0.8), record=True)
+    zero = run_episode(ENV, 4)
+    assert push["internal"]["team"]["peak_N"] != zero["internal"]["team"]["peak_N"]
+    series = push["series"]
+    assert series["t"].shape == (100,) and series["object"].shape == (100, 3)
+    assert series["zmp_bounds_x"].shape == (100, 2, 2) and series["internal"].shape == (100, 18)
+    assert np.isnan(series["zmp_bounds_x"][series["t"] <= 0.3]).all()
+
+
+def test_compare_runs_both_on_the_same_seeds(model_path):
+    model, config = load_run(model_path)
+    assert config["env_kwargs"]["max_cycles"] == 25
+    comparison = compare_policies(model, {"max_cycles": 5}, [7, 8])
+    assert comparison["seeds"] == [7, 8] and list(comparison["summary"]) == [
+        "residual",
+        "zero_residual",
+    ]
+    for name, runs in comparison["runs"].items():
+        assert [r["seed"] for r in runs] == [7, 8], name
+    masses = [[r["object_mass_kg"] for r in runs] for runs in comparison["runs"].values()]
+    assert masses[0] == masses[1]
+    assert comparison["summary"]["zero_residual"]["runs"] == 2
+
+
+def test_command_line_writes_json_table_and_plots(model_path, tmp_path):
+    path = tmp_path / "eval.json"
+    argv = ["--model", str(model_path), "--episodes", "1", "--seed", "3", "--json", str(path)]
+    argv += ["--table", str(tmp_path / "t.md"), "--plot", str(tmp_path / "plots")]
+    assert main([*argv, "--max-cycles", "20"]) == 0
+    result = json.loads(path.read_text())
+    assert result["seeds"] == [3] and result["duration_s"] == pytest.approx(0.4)
+    assert "series" not in result["runs"]["residual"][0]
+    table = (tmp_path / "t.md").read_text()
+    assert "| residual | 0/1 |" in table and "| zero_residual | 0/1 |" in table
+    names = sorted(p.name for p in (tmp_path / "plots").iterdir())
+    assert names == ["internal_wrench.png", "object_path.png", "summary.png", "zmp_x.png"]
+
+
+def test_missing_model_or_config_is_explained(model_path, tmp_path):
+    with pytest.raises(FileNotFoundError) as error:
+        load_run(tmp_path / "model.zip")
+    assert str(error.value) == (
+        f"no model at {tmp_path / 'model.zip'}; pass the model.zip that training wrote"
+    )
+    lonely = tmp_path / "model.zip"
+    lonely.write_bytes(model_path.read_bytes())
+    with pytest.raises(FileNotFoundError, match=r"no config\.yaml beside"):
+        load_run(lonely)
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump({"env_kwargs": {}}))
+    assert load_run(lonely)[1] == {"env_kwargs": {}}

@@ -1,0 +1,159 @@
+"""Training: a tiny PPO run through the command line, its outputs, the configuration, reloading."""
+
+from __future__ import annotations
+
+import functools
+import json
+
+import numpy as np
+import pytest
+import torch
+import yaml
+from stable_baselines3 import PPO
+
+from coop_envs.carry_v0 import parallel_env
+from training.train import TrainArgs, TrainConfigError, load_config, main, train
+from training.vec_env import ParallelEnvVecEnv
+
+TINY = (
+    "ppo.n_steps=16",
+    "ppo.batch_size=32",
+    "ppo.n_epochs=2",
+    "ppo.policy_kwargs.net_arch=[16, 16]",
+    "env_kwargs.max_cycles=10",
+    "eval_every=64",
+    "eval_episodes=1",
+    "checkpoint_every=64",
+)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    argv = ["--timesteps", "128", "--seed", "3", "--out", str(out), "--no-progress-bar"]
+    for override in TINY:
+        argv += ["--set", override]
+    assert main(argv) == 0
+    return out
+
+
+def test_training_writes_model_config_logs_and_checkpoints(run):
+    for name in ("model.zip", "best_model.zip", "config.yaml", "summary.json", "evaluations.json"):
+        assert (run / name).is_file(), name
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
+        "ppo_128_steps.zip",
+        "ppo_64_steps.zip",
+    ]
+    assert any((run / "tb").rglob("events.out.tfevents.*"))
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["agent_steps"] == 128 and summary["env_steps"] == 64
+    assert summary["slots"] == 4 and summary["n_envs"] == 2
+    assert summary["env_steps_per_s"] > 0 and summary["device"] in ("cpu", "cuda")
+    evaluations = json.loads((run / "evaluations.json").read_text())
+    assert [e["timesteps"] for e in evaluations] == [64, 128]
+    assert all(e["falls"] == 0 and e["object_position_error_max_m"] > 0 for e in evaluations)
+
+
+def test_resolved_config_holds_the_overrides(run):
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    assert config["env_kwargs"] == {"max_cycles": 10, "n_robots": 2}
+    assert config["ppo"]["n_steps"] == 16 and config["ppo"]["policy_kwargs"]["net_arch"] == [16, 16]
+    assert config["args"]["seed"] == 3 and config["n_envs"] == 2
+    assert config["ppo"]["learning_rate"] == 0.0003  # from the file, not overridden
+
+
+def test_saved_model_reloads_and_goes_on_training(run, tmp_path):
+    model = PPO.load(run / "model.zip", device="cpu")
+    assert model.num_timesteps == 128
+    assert model.policy.log_std.detach().numpy() == pytest.approx(-1.0, abs=0.05)
+    obs = np.random.default_rng(0).normal(size=(2, model.observation_space.shape[0]))
+    actions, _ = model.predict(obs.astype(np.float32), deterministic=True)
+    assert actions.shape == (2, 21)
+    model.save(tmp_path / "again.zip")
+    again = PPO.load(tmp_path / "again.zip", device="cpu")
+    for a, b in zip(
+        model.policy.state_dict().values(), again.policy.state_dict().values(), strict=True
+    ):
+        torch.testing.assert_close(a, b, rtol=0, atol=0)
+    venv = ParallelEnvVecEnv([functools.partial(parallel_env, max_cycles=4)], subprocess=False)
+    again = PPO.load(tmp_path / "again.zip", env=venv, device="cpu", n_steps=8, batch_size=16)
+    again.learn(16, reset_num_timesteps=False)
+    assert again.num_timesteps == 128 + 16
+    changed = [
+        not torch.equal(a, b)
+        for a, b in zip(
+            model.policy.state_dict().values(), again.policy.state_dict().values(), strict=True
+        )
+    ]
+    assert any(changed)
+
+
+def test_config_errors_say_what_is_valid(tmp_path):
+    with pytest.raises(TrainConfigError) as error:
+        load_config(tmp_path / "none.yaml", "carry_v0")
+    assert str(error.value) == f"hyperparameter file {tmp_path / 'none.yaml'} does not exist"
+    path = tmp_path / "h.yaml"
+    path.write_text("carry_v0:\n  ppo: {}\n  n_env: 2\n")
+    with pytest.raises(TrainConfigError) as error:
+        load_config(path, "carry_v0")
+    assert str(error.value) == (
+        f"{path}: entry 'carry_v0' has unknown keys ['n_env']; valid ones are ['checkpoint_every', "
+        "'env_kwargs', 'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'ppo']"
+    )
+    with pytest.raises(TrainConfigError) as error:
+        load_config(path, "carry_v1")
+    assert (
+        str(error.value) == f"{path} has no entry for env 'carry_v1'; its entries are ['carry_v0']"
+    )
+    path.write_text("carry_v0:\n  ppo: {}\n")
+    with pytest.raises(TrainConfigError) as error:
+        load_config(path, "carry_v0", ["ppo.n_steps"])
+    assert str(error.value) == (
+        "override 'ppo.n_steps' must read SECTION.KEY=VALUE, e.g. ppo.n_steps=64"
+    )
+    with pytest.raises(TrainConfigError, match="unknown section 'pp'"):
+        load_config(path, "carry_v0", ["pp.n_steps=3"])
+    entry = load_config(path, "carry_v0", ["ppo.n_steps=3", "env_kwargs.speed=0.2"])
+    assert entry["ppo"] == {"n_steps": 3} and entry["env_kwargs"] == {"speed": 0.2}
+
+
+def test_train_args_are_validated():
+    with pytest.raises(TrainConfigError) as error:
+        TrainArgs(robots=3)
+    assert str(error.value) == "robots must be 2 or 4, got 3"
+    with pytest.raises(TrainConfigError, match="timesteps must be an integer ≥ 1, got 0"):
+        TrainArgs(timesteps=0)
+    with pytest.raises(TrainConfigError, match="env must be one of \\['carry_v0'\\]"):
+        TrainArgs(env="walk")
+    with pytest.raises(TrainConfigError, match="device must be 'auto', 'cpu' or 'cuda'"):
+        TrainArgs(device="tpu")
+
+
+def test_bad_env_keyword_fails_before_training(tmp_path):
+    with pytest.raises(TrainConfigError) as error:
+        train(TrainArgs(timesteps=8, out=str(tmp_path / "r"), overrides=("env_kwargs.speed=2.0",)))
+    assert str(error.value) == "env_kwargs: speed must be a finite |v| ≤ 0.5 m/s, got 2.0"
+    assert not (tmp_path / "r").exists()
+    with pytest.raises(SystemExit):
+        main(["--timesteps", "8", "--out", str(tmp_path), "--set", "env_kwargs.speed=2.0"])
+
+
+def test_same_seed_same_policy_in_and_out_of_subprocesses(tmp_path):
+    def weights(seed: int, subprocess: bool, name: str):
+        train(
+            TrainArgs(
+                timesteps=64,
+                seed=seed,
+                out=str(tmp_path / name),
+                overrides=(*TINY, "eval_episodes=0"),
+                subprocess=subprocess,
+                progress_bar=False,
+            )
+        )
+        model = PPO.load(tmp_path / name / "model.zip", device="cpu")
+        return [p.detach().clone() for p in model.policy.parameters()]
+
+    first = weights(1, False, "a")
+    for a, b in zip(first, weights(1, True, "b"), strict=True):
+        torch.testing.assert_close(a, b, rtol=0, atol=0)
+    assert any(not torch.equal(a, b) for a, b in zip(first, weights(2, False, "c"), strict=True))

@@ -1,0 +1,367 @@
+"""A trained residual policy against the zero residual (the analytic controller) on the same
+seeds: ``python -m training.evaluate``.
+
+::
+
+    python -m training.evaluate --model runs/NAME/model.zip --episodes 10 --seed S --json PATH
+        [--plot DIR] [--video PATH] [--table PATH] [--max-cycles N]
+
+Episode ``k`` of both policies uses seed ``S + k`` of the environment (``config.yaml`` beside
+the model gives its keyword arguments), so both see the same object mass and push. With a zero
+action ``carry_v0`` is the analytic symmetry-type controller bit for bit, hence the zero-residual
+column is the ``baselines.evaluate`` baseline for ``duration = max_cycles · decision_period``.
+
+The metrics are those of :func:`baselines.evaluate.run_carry`, computed the same way from every
+control period (not only every decision step), with the same keys: per robot ``fell``,
+``time_of_fall_s``, ``zmp_margin_min_m``/``zmp_margin_mean_m`` (from 0.3 s on); the team's
+internal-force error ``peak_N``, ``rms_N``, ``spikes`` and moment error (from 0.3 s on, per label
+and for the team: the worst label at each sample); the object's position and orientation
+tracking error and the distance carried. The summary and the markdown table are
+:mod:`baselines.evaluate`'s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from baselines.evaluate import markdown_table, summary_row, to_json
+from coop_envs.carry_v0 import parallel_env
+from coop_envs.metrics import internal_wrench_stats, orientation_error, zmp_margin_stats
+
+__all__ = ["POLICIES", "compare_policies", "load_run", "main", "run_episode"]
+
+POLICIES = ("residual", "zero_residual")
+
+# As baselines.evaluate: the keyframe's contacts and welds settle before metrics count [s].
+_SETTLE_S = 0.3
+
+
+class _PeriodLog:
+    """Collects every control period of a :class:`~coop_envs.envs.core.CarryCore` (it wraps the
+    instance's ``control_step``; a reset does not replace the core, so it survives resets)."""
+
+    def __init__(self, core) -> None:
+        self.core = core
+        self.records, self.positions, self.rotations = [], [], []
+        inner = core.control_step
+
+        def control_step(residual=None):
+            record = inner(residual)
+            obj = core.object_body
+            self.records.append(record)
+            self.positions.append(core.data.xpos[obj].copy())
+            self.rotations.append(core.data.xmat[obj].reshape(3, 3).copy())
+            return record
+
+        core.control_step = control_step
+
+    def clear(self) -> None:
+        self.records.clear()
+        self.positions.clear()
+        self.rotations.clear()
+
+
+def run_episode(
+    env_kwargs: dict,
+    seed: int,
+    policy: Callable[[np.ndarray], np.ndarray] | None = None,
+    spike_threshold: float = 50.0,
+    record: bool = False,
+    video: str | None = None,
+) -> dict:
+    """One episode of ``carry_v0(**env_kwargs)`` reset with ``seed``; returns the metrics of
+    :func:`baselines.evaluate.run_carry` (same keys; with ``record``, its time series).
+
+    Args:
+        policy: maps the (n_agents, obs) observations to (n_agents, 21) actions in [−1, 1];
+            None is the zero residual (the analytic controller).
+    """
+    if spike_threshold <= 0:
+        raise ValueError(f"spike_threshold must be a positive force [N], got {spike_threshold}")
+    kwargs = dict(env_kwargs)
+    if video:
+        kwargs["render_mode"] = "rgb_array"
+    env = parallel_env(**kwargs)
+    log = _PeriodLog(env.core)
+    observations, _ = env.reset(seed=seed)
+    core = env.core
+    agents = list(env.possible_agents)
+    n = len(agents)
+    rotation0 = core.object_rotation0.copy()
+    x0 = float(core.object_position0[0])
+    frames = [env.render()] if video else []
+    episode_return = np.zeros(n)
+    reason, cycles = None, 0
+    wall0 = time.perf_counter()
+    while env.agents:
+        obs = np.stack([observations[a] for a in agents])  # (n, obs)
+        actions = np.zeros((n, env.action_scale.size)) if policy is None else policy(obs)
+        observations, rewards, _, _, infos = env.step(
+            {a: np.asarray(actions[i], dtype=np.float64) for i, a in enumerate(agents)}
+        )
+        episode_return += [rewards[a] for a in agents]
+        reason = infos[agents[0]]["termination_reason"]
+        cycles += 1
+        if video:
+            frames.append(env.render())
+    wall = time.perf_counter() - wall0
+    env.close()
+    cfg = env.config
+    period = cfg.control_period
+    records = log.records
+    t = np.array([r.time for r in records])
+    margins = np.stack([r.margins for r in records])  # (K, n)
+    margins[t <= _SETTLE_S] = np.nan
+    fell = records[-1].fell
+    result = {
+        "robots": n,
+        "controller": cfg.controller,
+        "speed_mps": cfg.speed,
+        "duration_s": cfg.episode_duration,
+        "seed": seed,
+        "object_mass_kg": core.nominal_mass * core.perturbation.mass_factor,
+        "object_mass_assumed_kg": core.nominal_mass,
+        "push": {
+            "force_N": cfg.push_force,
+            "time_s": core.perturbation.push_time,
+            "direction_rad": core.perturbation.push_angle,
+        },
+        "unstable": records[-1].unstable is not None,
+        "unstable_reason": records[-1].unstable,
+        "termination_reason": reason,
+        "decision_steps": cycles,
+        "sim_s": float(t[-1]),
+        "wall_s": wall,
+        "real_time_factor": float(t[-1]) / wall if wall > 0 else None,
+        "return_mean": float(episode_return.mean()),
+        "robots_metrics": [],
+        "internal": {},
+        "internal_labels": list(core.basis.labels),
+        "spike_threshold_N": spike_threshold,
+    }
+    for i in range(n):
+        column = margins[:, i]
+        stats = zmp_margin_stats(column) if np.isfinite(column).any() else None
+        fall_times = t[[r.fell[i] for r in records]]
+        result["robots_metrics"].append(
+            {
+                "fell": bool(fell[i]),
+                "time_of_fall_s": float(fall_times[0]) if fall_times.size else None,
+                "zmp_margin_min_m": None if stats is None else stats.min_m,
+                "zmp_margin_mean_m": None if stats is None else stats.mean_m,
+            }
+        )
+    internal = np.stack([r.internal for r in records])  # (K, 6(p−1))
+    finite = np.all(np.isfinite(internal), axis=1)
+    measured = internal[finite]
+    settled = measured[round(_SETTLE_S / period) :]
+    labels = core.basis.labels
+    desired = core.internal_desired.reshape(len(labels), 6)
+    if settled.shape[0]:
+        per_label = settled.reshape(-1, len(labels), 6)
+        for j, label in enumerate(labels):
+            stats = internal_wrench_stats(per_label[:, j], desired[j], spike_threshold)
+            result["internal"][label] = asdict(stats)
+        error = per_label - desired
+        worst = np.argmax(np.linalg.norm(error[:, :, :3], axis=2), axis=1)
+        team = error[np.arange(error.shape[0]), worst]
+        result["internal"]["team"] = asdict(
+            internal_wrench_stats(team, np.zeros(6), spike_threshold)
+        )
+    positions = np.stack(log.positions)
+    references = np.stack([r.object_reference for r in records])
+    position_error = np.linalg.norm(positions - references, axis=1)[finite]
+    orientation = np.array(
+        [
+            orientation_error(rotation, rotation0)
+            for rotation, ok in zip(log.rotations, finite, strict=True)
+            if ok
+        ]
+    )
+    result["object_position_error_max_m"] = (
+        float(position_error.max()) if position_error.size else None
+    )
+    result["object_position_error_rms_m"] = (
+        float(np.sqrt(np.mean(position_error**2))) if position_error.size else None
+    )
+    result["object_orientation_error_max_rad"] = (
+        float(orientation.max()) if orientation.size else None
+    )
+    result["distance_carried_m"] = float(positions[-1, 0] - x0)
+    result["fell"] = bool(fell.any())
+    if record:
+        bounds = np.full((len(records), n, 2), np.nan)
+        zmp = np.full((len(records), n, 2), np.nan)
+        for k, r in enumerate(records):
+            if r.zmp is None:
+                continue
+            zmp[k] = np.where(r.zmp.valid[:, None], r.zmp.zmp[:, :2], np.nan)
+            for i in range(n):
+                if bool(r.zmp.valid[i]) and r.time > _SETTLE_S:
+                    bounds[k, i] = _sole_bounds_x(r.soles[i], r.zmp.in_contact[i], core)
+        result["series"] = {
+            "t": t,
+            "object": positions,
+            "object_ref": references,
+            "zmp": zmp,
+            "zmp_bounds_x": bounds,
+            "internal": measured,
+        }
+    if video:
+        from baselines.walk import _write_video
+
+        _write_video(video, frames, 1.0 / cfg.decision_period)
+    return result
+
+
+def _sole_bounds_x(soles, in_contact, core) -> tuple[float, float]:
+    """x extent of the support polygon (for the ZMP plot of :mod:`baselines.carry_plots`)."""
+    from coop_envs.walking.support import support_polygon
+
+    polygon = support_polygon(soles, in_contact, core.sole)
+    return float(polygon[:, 0].min()), float(polygon[:, 0].max())
+
+
+def load_run(model_path: str | Path):
+    """The saved PPO model and the resolved configuration (``config.yaml`` beside it)."""
+    from stable_baselines3 import PPO
+
+    model_path = Path(model_path)
+    if not model_path.is_file():
+        raise FileNotFoundError(f"no model at {model_path}; pass the model.zip that training wrote")
+    config_path = model_path.parent / "config.yaml"
+    if not config_path.is_file():
+        raise FileNotFoundError(
+            f"no config.yaml beside {model_path}; evaluate needs the resolved training "
+            "configuration that python -m training.train writes next to the model"
+        )
+    config = yaml.safe_load(config_path.read_text())
+    return PPO.load(model_path, device="cpu"), config
+
+
+def policy_function(model) -> Callable[[np.ndarray], np.ndarray]:
+    """A deterministic (n_agents, obs) → (n_agents, act) function of an SB3 model."""
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        actions, _ = model.predict(obs, deterministic=True)
+        return np.clip(actions, -1.0, 1.0)
+
+    return act
+
+
+def compare_policies(
+    model, env_kwargs: dict, seeds, spike_threshold: float = 50.0, record_first: bool = False
+) -> dict:
+    """The policy and the zero residual on the same seeds: per-run results and a summary."""
+    seeds = list(seeds)
+    act = policy_function(model)
+    runs = {name: [] for name in POLICIES}
+    for k, seed in enumerate(seeds):
+        record = record_first and k == 0
+        runs["residual"].append(run_episode(env_kwargs, seed, act, spike_threshold, record))
+        runs["zero_residual"].append(run_episode(env_kwargs, seed, None, spike_threshold, record))
+    first = runs["zero_residual"][0]
+    return {
+        "robots": first["robots"],
+        "seeds": seeds,
+        "speed_mps": first["speed_mps"],
+        "duration_s": first["duration_s"],
+        "summary": {name: summary_row(r) for name, r in runs.items()},
+        "runs": runs,
+    }
+
+
+def without_series(comparison: dict) -> dict:
+    runs = {
+        name: [{k: v for k, v in r.items() if k != "series"} for r in results]
+        for name, results in comparison["runs"].items()
+    }
+    return {**comparison, "runs": runs}
+
+
+def plot(comparison: dict, directory: str | Path) -> list[Path]:
+    """Internal wrench, ZMP and object path of the first seed, and the summary as bars."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_zmp_x
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    first = {name: results[0] for name, results in comparison["runs"].items()}
+    paths = [
+        plot_internal_wrench(first, directory / "internal_wrench.png"),
+        plot_zmp_x(first, directory / "zmp_x.png"),
+        plot_object_path(first, directory / "object_path.png"),
+    ]
+    keys = (
+        ("internal_force_peak_N_mean", "F^I peak [N]"),
+        ("spikes_mean", "spikes"),
+        ("zmp_margin_min_m", "min ZMP margin [m]"),
+        ("object_position_error_max_m", "max object error [m]"),
+    )
+    fig, axes = plt.subplots(1, len(keys), figsize=(3 * len(keys), 3))
+    names = list(comparison["summary"])
+    for ax, (key, title) in zip(axes, keys, strict=True):
+        values = [comparison["summary"][name][key] or 0.0 for name in names]
+        ax.bar(names, values, color=["C0", "C1"][: len(names)])
+        ax.set_title(title, fontsize=9)
+        ax.tick_params(axis="x", labelsize=7)
+    fig.tight_layout()
+    path = directory / "summary.png"
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return [*paths, path]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m training.evaluate", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("--model", required=True, help="model.zip written by training.train")
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=1000, help="first held-out seed")
+    parser.add_argument("--json", required=True, metavar="PATH")
+    parser.add_argument("--table", metavar="PATH", help="write the markdown table here")
+    parser.add_argument("--plot", metavar="DIR", help="write PNG plots here")
+    parser.add_argument("--video", metavar="PATH", help="video of the policy's first episode")
+    parser.add_argument("--max-cycles", type=int, help="override the episode length")
+    parser.add_argument("--spike-threshold", type=float, default=50.0, help="[N]")
+    args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error(f"--episodes must be ≥ 1, got {args.episodes}")
+    model, config = load_run(args.model)
+    env_kwargs = dict(config["env_kwargs"])
+    if args.max_cycles is not None:
+        env_kwargs["max_cycles"] = args.max_cycles
+    seeds = range(args.seed, args.seed + args.episodes)
+    comparison = compare_policies(
+        model, env_kwargs, seeds, args.spike_threshold, record_first=bool(args.plot)
+    )
+    if args.plot:
+        plot(comparison, args.plot)
+    if args.video:
+        run_episode(
+            env_kwargs, seeds[0], policy_function(model), args.spike_threshold, video=args.video
+        )
+    Path(args.json).write_text(json.dumps(without_series(comparison), indent=2, default=to_json))
+    table = markdown_table(comparison)
+    print(table)
+    if args.table:
+        Path(args.table).write_text(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,388 @@
+"""Train a residual policy for ``carry_v0`` with PPO and parameter sharing:
+``python -m training.train``.
+
+::
+
+    python -m training.train --env carry_v0 --robots 2 --timesteps N --seed S --out runs/NAME
+        [--config training/hyperparams/ppo.yaml] [--n-envs K] [--device auto|cpu|cuda]
+        [--set ppo.n_steps=64 --set env_kwargs.max_cycles=200 ...] [--no-progress-bar]
+
+The humanoids are the slots of one SB3 VecEnv (:class:`~training.vec_env.ParallelEnvVecEnv`:
+``n_envs`` environment copies in subprocesses, ``n_robots`` slots each, one shared policy), with
+time-outs kept apart from terminations so that PPO bootstraps on them. ``N`` counts agent steps
+(SB3's ``num_timesteps``); one environment step is ``n_robots`` of them.
+
+``--out`` receives: ``config.yaml`` (the resolved configuration, written before training starts),
+``model.zip``, ``best_model.zip`` (best mean return of the periodic evaluations),
+``checkpoints/``, ``tb/`` (TensorBoard: SB3's losses and rollout statistics, ``eval/*`` — the
+internal-force peak and spikes, the ZMP margin minimum, falls, tracking error, return — and
+``throughput/*``), ``evaluations.json`` and ``summary.json`` (throughput, wall time).
+Hyperparameters come from the YAML file keyed by env id; ``--set`` overrides any entry.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import platform
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+__all__ = ["ENV_IDS", "TrainArgs", "TrainConfigError", "load_config", "main", "train"]
+
+DEFAULT_CONFIG = Path(__file__).parent / "hyperparams" / "ppo.yaml"
+ENV_IDS = ("carry_v0",)
+_SECTIONS = {
+    "n_envs",
+    "checkpoint_every",
+    "eval_every",
+    "eval_episodes",
+    "eval_seed",
+    "env_kwargs",
+    "ppo",
+}
+
+
+class TrainConfigError(ValueError):
+    """The hyperparameter file or an override is invalid; the message says how to fix it."""
+
+
+@dataclass(frozen=True)
+class TrainArgs:
+    """One training run."""
+
+    env: str = "carry_v0"
+    """Environment id, a key of the hyperparameter file."""
+    robots: int = 2
+    """Humanoids in the team (``n_robots`` of the environment): 2 or 4."""
+    timesteps: int = 100_000
+    """Training budget in agent steps (``n_robots`` per environment step)."""
+    seed: int = 0
+    """Seed of PPO and of the environment copies (copy ``c`` starts from ``seed + c``)."""
+    out: str = "runs/carry"
+    """Run directory."""
+    config: str = str(DEFAULT_CONFIG)
+    """Hyperparameter YAML file keyed by env id."""
+    overrides: tuple[str, ...] = ()
+    """``SECTION.KEY=VALUE`` entries (VALUE parsed as YAML) applied over the file's entry."""
+    n_envs: int | None = None
+    """Environment copies (subprocesses); None: the file's ``n_envs``."""
+    device: str = "auto"
+    """``"auto"`` (a GPU when torch sees one, else the CPU), ``"cpu"`` or ``"cuda"``."""
+    progress_bar: bool = True
+    """Show SB3's progress bar (tqdm and rich)."""
+    subprocess: bool = True
+    """Run the copies in subprocesses (False: in this process, for debugging)."""
+
+    def __post_init__(self) -> None:
+        if self.env not in ENV_IDS:
+            raise TrainConfigError(f"env must be one of {list(ENV_IDS)}, got {self.env!r}")
+        if self.robots not in (2, 4):
+            raise TrainConfigError(f"robots must be 2 or 4, got {self.robots!r}")
+        if not (isinstance(self.timesteps, int) and self.timesteps >= 1):
+            raise TrainConfigError(f"timesteps must be an integer ≥ 1, got {self.timesteps!r}")
+        if self.n_envs is not None and not (isinstance(self.n_envs, int) and self.n_envs >= 1):
+            raise TrainConfigError(f"n_envs must be an integer ≥ 1, got {self.n_envs!r}")
+        if self.device not in ("auto", "cpu", "cuda"):
+            raise TrainConfigError(f"device must be 'auto', 'cpu' or 'cuda', got {self.device!r}")
+
+
+def _apply_override(entry: dict, override: str) -> None:
+    key, sep, text = override.partition("=")
+    if not sep or not key:
+        raise TrainConfigError(
+            f"override {override!r} must read SECTION.KEY=VALUE, e.g. ppo.n_steps=64"
+        )
+    path = key.split(".")
+    if path[0] not in _SECTIONS:
+        raise TrainConfigError(
+            f"override {override!r}: unknown section {path[0]!r}; valid ones are "
+            f"{sorted(_SECTIONS)}"
+        )
+    node = entry
+    for name in path[:-1]:
+        node = node.setdefault(name, {})
+        if not isinstance(node, dict):
+            raise TrainConfigError(f"override {override!r}: {name!r} is not a mapping")
+    node[path[-1]] = yaml.safe_load(text)
+
+
+def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
+    """The hyperparameter entry of ``env_id`` in the YAML file, with ``overrides`` applied."""
+    path = Path(path)
+    if not path.is_file():
+        raise TrainConfigError(f"hyperparameter file {path} does not exist")
+    document = yaml.safe_load(path.read_text()) or {}
+    if env_id not in document:
+        raise TrainConfigError(
+            f"{path} has no entry for env {env_id!r}; its entries are {sorted(document)}"
+        )
+    entry = json.loads(json.dumps(document[env_id]))  # a deep copy
+    unknown = sorted(set(entry) - _SECTIONS)
+    if unknown:
+        raise TrainConfigError(
+            f"{path}: entry {env_id!r} has unknown keys {unknown}; valid ones are "
+            f"{sorted(_SECTIONS)}"
+        )
+    if "ppo" not in entry:
+        raise TrainConfigError(f"{path}: entry {env_id!r} needs a 'ppo' mapping")
+    for override in overrides:
+        _apply_override(entry, override)
+    entry.setdefault("env_kwargs", {})
+    entry.setdefault("n_envs", 1)
+    entry.setdefault("checkpoint_every", 50_000)
+    entry.setdefault("eval_every", 25_000)
+    entry.setdefault("eval_episodes", 2)
+    entry.setdefault("eval_seed", 100_000)
+    return entry
+
+
+def _device(name: str) -> str:
+    import torch
+
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if name == "cuda" and not torch.cuda.is_available():
+        raise TrainConfigError("device 'cuda' asked for but torch sees no GPU; use auto or cpu")
+    return name
+
+
+def _ppo_kwargs(ppo: dict) -> dict:
+    import torch
+
+    kwargs = json.loads(json.dumps(ppo))
+    kwargs.pop("policy", None)
+    policy_kwargs = kwargs.get("policy_kwargs") or {}
+    activation = policy_kwargs.get("activation_fn")
+    if isinstance(activation, str):
+        if not hasattr(torch.nn, activation):
+            raise TrainConfigError(
+                f"ppo.policy_kwargs.activation_fn {activation!r} is not a torch.nn module name "
+                "(e.g. Tanh, ReLU)"
+            )
+        policy_kwargs["activation_fn"] = getattr(torch.nn, activation)
+    kwargs["policy_kwargs"] = policy_kwargs
+    return kwargs
+
+
+def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents: int):
+    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+
+    from training.evaluate import policy_function, run_episode
+
+    class Throughput(BaseCallback):
+        """Environment steps per second, overall and while collecting rollouts."""
+
+        def _on_training_start(self) -> None:
+            self.start = time.perf_counter()
+            self.collect_s = 0.0
+            self.collected = 0
+
+        def _on_rollout_start(self) -> None:
+            self.rollout_start = time.perf_counter()
+            self.rollout_steps = self.num_timesteps
+
+        def _on_rollout_end(self) -> None:
+            self.collect_s += time.perf_counter() - self.rollout_start
+            self.collected += self.num_timesteps - self.rollout_steps
+            self.logger.record("throughput/env_steps_per_s", self.env_steps_per_s)
+            self.logger.record("throughput/collect_env_steps_per_s", self.collect_env_steps_per_s)
+
+        def _on_step(self) -> bool:
+            return True
+
+        @property
+        def wall_s(self) -> float:
+            return time.perf_counter() - self.start
+
+        @property
+        def env_steps_per_s(self) -> float:
+            return self.num_timesteps / n_agents / max(self.wall_s, 1e-9)
+
+        @property
+        def collect_env_steps_per_s(self) -> float:
+            return self.collected / n_agents / max(self.collect_s, 1e-9)
+
+    class CarryEval(BaseCallback):
+        """Every ``eval_every`` agent steps: the deterministic policy on fixed seeds, logged
+        under ``eval/`` with the metrics of ``baselines.evaluate``; keeps the best model."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.every = max(int(entry["eval_every"]), 1)
+            self.seeds = [entry["eval_seed"] + k for k in range(int(entry["eval_episodes"]))]
+            self.next = self.every
+            self.history = []
+            self.best = -np.inf
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next and self.seeds:
+                self.next += self.every
+                self.evaluate()
+            return True
+
+        def evaluate(self) -> None:
+            act = policy_function(self.model)
+            runs = [run_episode(env_kwargs, seed, act) for seed in self.seeds]
+            team = [r["internal"]["team"] for r in runs if "team" in r["internal"]]
+            margins = [
+                m["zmp_margin_min_m"]
+                for r in runs
+                for m in r["robots_metrics"]
+                if m["zmp_margin_min_m"] is not None
+            ]
+            row = {
+                "timesteps": int(self.num_timesteps),
+                "return_mean": float(np.mean([r["return_mean"] for r in runs])),
+                "falls": int(sum(r["fell"] for r in runs)),
+                "internal_force_peak_N": float(np.mean([t["peak_N"] for t in team]))
+                if team
+                else None,
+                "spikes": float(np.mean([t["spikes"] for t in team])) if team else None,
+                "zmp_margin_min_m": min(margins) if margins else None,
+                "object_position_error_max_m": max(
+                    (r["object_position_error_max_m"] or 0.0) for r in runs
+                ),
+            }
+            for key, value in row.items():
+                if key != "timesteps" and value is not None:
+                    self.logger.record(f"eval/{key}", value)
+            self.history.append(row)
+            (out / "evaluations.json").write_text(json.dumps(self.history, indent=2))
+            if row["return_mean"] > self.best:
+                self.best = row["return_mean"]
+                self.model.save(out / "best_model.zip")
+
+    checkpoint = CheckpointCallback(
+        save_freq=max(int(entry["checkpoint_every"]) // num_envs, 1),
+        save_path=str(out / "checkpoints"),
+        name_prefix="ppo",
+    )
+    return Throughput(), CarryEval(), checkpoint
+
+
+def train(args: TrainArgs) -> dict:
+    """Run one training; returns the summary written to ``out/summary.json``."""
+    import stable_baselines3
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import CallbackList
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from coop_envs.carry_v0 import parallel_env
+    from coop_envs.envs.config import EnvConfigError
+    from training.vec_env import ParallelEnvVecEnv
+
+    entry = load_config(args.config, args.env, args.overrides)
+    n_envs = args.n_envs if args.n_envs is not None else int(entry["n_envs"])
+    env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
+    try:  # invalid keyword arguments fail here, before any subprocess starts
+        parallel_env(**env_kwargs)
+    except EnvConfigError as error:
+        raise TrainConfigError(f"env_kwargs: {error}") from error
+    device = _device(args.device)
+    ppo = _ppo_kwargs(entry["ppo"])
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    resolved = {
+        "args": {**asdict(args), "overrides": list(args.overrides)},
+        "env_id": args.env,
+        "n_envs": n_envs,
+        "device": device,
+        "env_kwargs": env_kwargs,
+        **{k: entry[k] for k in ("checkpoint_every", "eval_every", "eval_episodes", "eval_seed")},
+        "ppo": entry["ppo"],
+        "versions": {
+            "python": platform.python_version(),
+            "stable_baselines3": stable_baselines3.__version__,
+            "torch": str(torch.__version__),
+            "numpy": np.__version__,
+        },
+    }
+    (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
+    env_fn = functools.partial(parallel_env, **env_kwargs)
+    venv = VecMonitor(ParallelEnvVecEnv([env_fn] * n_envs, subprocess=args.subprocess))
+    try:
+        model = PPO(
+            entry["ppo"].get("policy", "MlpPolicy"),
+            venv,
+            seed=args.seed,
+            device=device,
+            tensorboard_log=str(out / "tb"),
+            verbose=0,
+            **ppo,
+        )
+        throughput, evaluation, checkpoint = _callbacks(
+            out, entry, env_kwargs, venv.num_envs, args.robots
+        )
+        wall0 = time.perf_counter()
+        model.learn(
+            args.timesteps,
+            callback=CallbackList([throughput, evaluation, checkpoint]),
+            progress_bar=args.progress_bar,
+        )
+        wall = time.perf_counter() - wall0
+        model.save(out / "model.zip")
+    finally:
+        venv.close()
+    summary = {
+        "agent_steps": int(model.num_timesteps),
+        "env_steps": int(model.num_timesteps) // args.robots,
+        "n_envs": n_envs,
+        "slots": n_envs * args.robots,
+        "device": device,
+        "wall_s": wall,
+        "env_steps_per_s": throughput.env_steps_per_s,
+        "collect_env_steps_per_s": throughput.collect_env_steps_per_s,
+        "evaluations": evaluation.history,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m training.train", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("--env", default="carry_v0", choices=ENV_IDS)
+    parser.add_argument("--robots", type=int, default=2, choices=(2, 4))
+    parser.add_argument("--timesteps", type=int, required=True, help="agent steps")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", required=True, help="run directory")
+    parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML")
+    parser.add_argument("--n-envs", type=int, help="environment copies (subprocesses)")
+    parser.add_argument("--device", default="auto", choices=("auto", "cpu", "cuda"))
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", dest="overrides"
+    )
+    parser.add_argument("--no-progress-bar", action="store_true")
+    args = parser.parse_args(argv)
+    try:
+        summary = train(
+            TrainArgs(
+                env=args.env,
+                robots=args.robots,
+                timesteps=args.timesteps,
+                seed=args.seed,
+                out=args.out,
+                config=args.config,
+                overrides=tuple(args.overrides),
+                n_envs=args.n_envs,
+                device=args.device,
+                progress_bar=not args.no_progress_bar,
+            )
+        )
+    except TrainConfigError as error:
+        parser.error(str(error))
+    print(json.dumps({k: v for k, v in summary.items() if k != "evaluations"}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
