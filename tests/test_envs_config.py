@@ -45,6 +45,12 @@ def test_negative_mass_and_unknown_controller():
     [
         ({"n_robots": 3}, "n_robots must be 2 or 4, got 3"),
         ({"hand_position_bound": -0.1}, "hand_position_bound must be a finite number ≥ 0"),
+        (
+            {"hand_position_bound": (1e-3, 1e-3)},
+            "hand_position_bound must be a finite number ≥ 0 or three of them (x, y, z), got "
+            "(0.001, 0.001)",
+        ),
+        ({"hand_rotation_bound": -0.1}, "hand_rotation_bound must be a finite number ≥ 0"),
         ({"team_ratio": 1.5}, "team_ratio must lie in [0, 1], got 1.5"),
         ({"max_cycles": 0}, "max_cycles must be an integer ≥ 1, got 0"),
         ({"residual_mode": "spline"}, "residual_mode must be one of ['hold', 'interpolate']"),

@@ -166,6 +166,8 @@ def test_action_scaling():
     assert scale[ACTION_STRUCTURE["right_hand_position"]].tolist() == [0.01] * 3
     assert scale[ACTION_STRUCTURE["internal_force"]].tolist() == [4.0] * 3
     assert scale[ACTION_STRUCTURE["footstep_yaw"]].tolist() == [0.1]
+    per_axis = CarryParallelEnv(hand_position_bound=(1e-3, 2e-3, 3e-4), **FAST).action_scale
+    assert per_axis[ACTION_STRUCTURE["left_hand_position"]].tolist() == [1e-3, 2e-3, 3e-4]
 
 
 def test_truncation_at_max_cycles_and_step_after_end():

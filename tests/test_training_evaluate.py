@@ -67,9 +67,9 @@ def test_a_residual_changes_the_metrics_and_is_recorded():
 
 
 def test_compare_runs_both_on_the_same_seeds(model_path):
-    model, config = load_run(model_path)
+    model, config, normalizer = load_run(model_path)
     assert config["env_kwargs"]["max_cycles"] == 25
-    comparison = compare_policies(model, {"max_cycles": 5}, [7, 8])
+    comparison = compare_policies(model, {"max_cycles": 5}, [7, 8], normalizer=normalizer)
     assert comparison["seeds"] == [7, 8] and list(comparison["summary"]) == [
         "residual",
         "zero_residual",

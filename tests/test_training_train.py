@@ -12,7 +12,15 @@ import yaml
 from stable_baselines3 import PPO
 
 from coop_envs.carry_v0 import parallel_env
-from training.train import TrainArgs, TrainConfigError, load_config, main, train
+from training.evaluate import load_run, policy_function, run_episode
+from training.train import (
+    TrainArgs,
+    TrainConfigError,
+    load_config,
+    main,
+    normalizer_path,
+    train,
+)
 from training.vec_env import ParallelEnvVecEnv
 
 TINY = (
@@ -38,11 +46,14 @@ def run(tmp_path_factory):
 
 
 def test_training_writes_model_config_logs_and_checkpoints(run):
-    for name in ("model.zip", "best_model.zip", "config.yaml", "summary.json", "evaluations.json"):
+    names = ("model.zip", "best_model.zip", "config.yaml", "summary.json", "evaluations.json")
+    for name in (*names, "model.vecnormalize.pkl", "best_model.vecnormalize.pkl"):
         assert (run / name).is_file(), name
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
         "ppo_128_steps.zip",
         "ppo_64_steps.zip",
+        "ppo_vecnormalize_128_steps.pkl",
+        "ppo_vecnormalize_64_steps.pkl",
     ]
     assert any((run / "tb").rglob("events.out.tfevents.*"))
     summary = json.loads((run / "summary.json").read_text())
@@ -50,22 +61,59 @@ def test_training_writes_model_config_logs_and_checkpoints(run):
     assert summary["slots"] == 4 and summary["n_envs"] == 2
     assert summary["env_steps_per_s"] > 0 and summary["device"] in ("cpu", "cuda")
     evaluations = json.loads((run / "evaluations.json").read_text())
-    assert [e["timesteps"] for e in evaluations] == [64, 128]
+    assert [e["timesteps"] for e in evaluations] == [0, 64, 128]
     assert all(e["falls"] == 0 and e["object_position_error_max_m"] > 0 for e in evaluations)
 
 
 def test_resolved_config_holds_the_overrides(run):
     config = yaml.safe_load((run / "config.yaml").read_text())
-    assert config["env_kwargs"] == {"max_cycles": 10, "n_robots": 2}
+    assert config["env_kwargs"] == {"max_cycles": 10, "internal_deadband": 5.0, "n_robots": 2}
     assert config["ppo"]["n_steps"] == 16 and config["ppo"]["policy_kwargs"]["net_arch"] == [16, 16]
     assert config["args"]["seed"] == 3 and config["n_envs"] == 2
     assert config["ppo"]["learning_rate"] == 0.0003  # from the file, not overridden
+    assert config["normalize"] == {
+        "obs": True,
+        "reward": True,
+        "clip_obs": 10.0,
+        "clip_reward": 10.0,
+    }
+    assert config["zero_init_action"] is True
+
+
+def test_normalizer_lies_beside_each_model():
+    assert normalizer_path("r/model.zip").as_posix() == "r/model.vecnormalize.pkl"
+    assert normalizer_path("r/best_model.zip").as_posix() == "r/best_model.vecnormalize.pkl"
+    assert (
+        normalizer_path("r/checkpoints/ppo_64_steps.zip").as_posix()
+        == "r/checkpoints/ppo_vecnormalize_64_steps.pkl"
+    )
+
+
+def test_a_zero_initialised_residual_starts_as_the_analytic_controller(tmp_path):
+    out = tmp_path / "zero"
+    overrides = (*TINY, "eval_episodes=0", "ppo.learning_rate=0.0")  # no update moves the head
+    train(TrainArgs(timesteps=1, out=str(out), overrides=overrides, progress_bar=False))
+    model, _, normalizer = load_run(out / "model.zip")
+    assert normalizer is not None and normalizer.obs_rms.count > 1
+    assert model.policy.action_net.weight.shape == (21, 16)
+    assert torch.count_nonzero(model.policy.action_net.weight) == 0
+    assert torch.count_nonzero(model.policy.action_net.bias) == 0
+    act = policy_function(model, normalizer)
+    zero = run_episode({"max_cycles": 20}, 5, record=True)["series"]
+    policy = run_episode({"max_cycles": 20}, 5, act, record=True)["series"]
+    np.testing.assert_array_equal(policy["object"], zero["object"])
+    np.testing.assert_array_equal(policy["internal"], zero["internal"])
+    default = tmp_path / "default_head"
+    overrides = (*overrides, "zero_init_action=false")
+    train(TrainArgs(timesteps=1, out=str(default), overrides=overrides, progress_bar=False))
+    model, _, _ = load_run(default / "model.zip")
+    assert torch.count_nonzero(model.policy.action_net.weight) > 0
 
 
 def test_saved_model_reloads_and_goes_on_training(run, tmp_path):
     model = PPO.load(run / "model.zip", device="cpu")
     assert model.num_timesteps == 128
-    assert model.policy.log_std.detach().numpy() == pytest.approx(-1.0, abs=0.05)
+    assert model.policy.log_std.detach().numpy() == pytest.approx(-2.0, abs=0.05)
     obs = np.random.default_rng(0).normal(size=(2, model.observation_space.shape[0]))
     actions, _ = model.predict(obs.astype(np.float32), deterministic=True)
     assert actions.shape == (2, 21)
@@ -98,7 +146,8 @@ def test_config_errors_say_what_is_valid(tmp_path):
         load_config(path, "carry_v0")
     assert str(error.value) == (
         f"{path}: entry 'carry_v0' has unknown keys ['n_env']; valid ones are ['checkpoint_every', "
-        "'env_kwargs', 'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'ppo']"
+        "'env_kwargs', 'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'normalize', 'ppo', "
+        "'zero_init_action']"
     )
     with pytest.raises(TrainConfigError) as error:
         load_config(path, "carry_v1")
@@ -113,6 +162,8 @@ def test_config_errors_say_what_is_valid(tmp_path):
     )
     with pytest.raises(TrainConfigError, match="unknown section 'pp'"):
         load_config(path, "carry_v0", ["pp.n_steps=3"])
+    with pytest.raises(TrainConfigError, match=r"normalize must be a mapping with keys among"):
+        load_config(path, "carry_v0", ["normalize.obsv=true"])
     entry = load_config(path, "carry_v0", ["ppo.n_steps=3", "env_kwargs.speed=0.2"])
     assert entry["ppo"] == {"n_steps": 3} and entry["env_kwargs"] == {"speed": 0.2}
 

@@ -232,8 +232,14 @@ def _sole_bounds_x(soles, in_contact, core) -> tuple[float, float]:
 
 
 def load_run(model_path: str | Path):
-    """The saved PPO model and the resolved configuration (``config.yaml`` beside it)."""
+    """The saved PPO model, the resolved configuration (``config.yaml`` beside it) and the
+    observation normaliser the model was trained with (its ``VecNormalize`` statistics, see
+    :func:`training.train.normalizer_path`; None when it was trained without one)."""
+    import pickle
+
     from stable_baselines3 import PPO
+
+    from training.train import normalizer_path
 
     model_path = Path(model_path)
     if not model_path.is_file():
@@ -245,13 +251,28 @@ def load_run(model_path: str | Path):
             "configuration that python -m training.train writes next to the model"
         )
     config = yaml.safe_load(config_path.read_text())
-    return PPO.load(model_path, device="cpu"), config
+    normalizer = None
+    stats = normalizer_path(model_path)
+    if stats.is_file():
+        # VecNormalize.load is pickle.load + set_venv; only normalize_obs is used here, which
+        # needs no environment.
+        with stats.open("rb") as f:
+            normalizer = pickle.load(f)
+    elif (config.get("normalize") or {}).get("obs"):
+        raise FileNotFoundError(
+            f"{model_path} was trained with observation normalisation but {stats} is missing; "
+            "copy it along with the model"
+        )
+    return PPO.load(model_path, device="cpu"), config, normalizer
 
 
-def policy_function(model) -> Callable[[np.ndarray], np.ndarray]:
-    """A deterministic (n_agents, obs) → (n_agents, act) function of an SB3 model."""
+def policy_function(model, normalizer=None) -> Callable[[np.ndarray], np.ndarray]:
+    """A deterministic (n_agents, obs) → (n_agents, act) function of an SB3 model;
+    ``normalizer`` (a ``VecNormalize``) normalises the observations as in training."""
 
     def act(obs: np.ndarray) -> np.ndarray:
+        if normalizer is not None:
+            obs = normalizer.normalize_obs(obs)
         actions, _ = model.predict(obs, deterministic=True)
         return np.clip(actions, -1.0, 1.0)
 
@@ -259,11 +280,16 @@ def policy_function(model) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def compare_policies(
-    model, env_kwargs: dict, seeds, spike_threshold: float = 50.0, record_first: bool = False
+    model,
+    env_kwargs: dict,
+    seeds,
+    spike_threshold: float = 50.0,
+    record_first: bool = False,
+    normalizer=None,
 ) -> dict:
     """The policy and the zero residual on the same seeds: per-run results and a summary."""
     seeds = list(seeds)
-    act = policy_function(model)
+    act = policy_function(model, normalizer)
     runs = {name: [] for name in POLICIES}
     for k, seed in enumerate(seeds):
         record = record_first and k == 0
@@ -341,19 +367,28 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes must be ≥ 1, got {args.episodes}")
-    model, config = load_run(args.model)
+    model, config, normalizer = load_run(args.model)
     env_kwargs = dict(config["env_kwargs"])
     if args.max_cycles is not None:
         env_kwargs["max_cycles"] = args.max_cycles
     seeds = range(args.seed, args.seed + args.episodes)
     comparison = compare_policies(
-        model, env_kwargs, seeds, args.spike_threshold, record_first=bool(args.plot)
+        model,
+        env_kwargs,
+        seeds,
+        args.spike_threshold,
+        record_first=bool(args.plot),
+        normalizer=normalizer,
     )
     if args.plot:
         plot(comparison, args.plot)
     if args.video:
         run_episode(
-            env_kwargs, seeds[0], policy_function(model), args.spike_threshold, video=args.video
+            env_kwargs,
+            seeds[0],
+            policy_function(model, normalizer),
+            args.spike_threshold,
+            video=args.video,
         )
     Path(args.json).write_text(json.dumps(without_series(comparison), indent=2, default=to_json))
     table = markdown_table(comparison)

@@ -13,11 +13,21 @@ time-outs kept apart from terminations so that PPO bootstraps on them. ``N`` cou
 (SB3's ``num_timesteps``); one environment step is ``n_robots`` of them.
 
 ``--out`` receives: ``config.yaml`` (the resolved configuration, written before training starts),
-``model.zip``, ``best_model.zip`` (best mean return of the periodic evaluations),
-``checkpoints/``, ``tb/`` (TensorBoard: SB3's losses and rollout statistics, ``eval/*`` — the
-internal-force peak and spikes, the ZMP margin minimum, falls, tracking error, return — and
-``throughput/*``), ``evaluations.json`` and ``summary.json`` (throughput, wall time).
+``model.zip``, ``best_model.zip`` (best mean return of the periodic evaluations), each with its
+observation/return normalisation statistics beside it (``model.vecnormalize.pkl``,
+``best_model.vecnormalize.pkl``: SB3's ``VecNormalize``), ``checkpoints/`` (the same pairs),
+``tb/`` (TensorBoard: SB3's losses and rollout statistics, ``eval/*`` — the internal-force peak
+and spikes, the ZMP margin minimum, falls, tracking error, return — and ``throughput/*``),
+``evaluations.json`` (the first row is the starting policy) and ``summary.json`` (throughput,
+wall time).
 Hyperparameters come from the YAML file keyed by env id; ``--set`` overrides any entry.
+
+Two choices make PPO usable on a residual of a stiff grasp (both on by default, both in the
+YAML): ``normalize`` (running mean/variance of the observations — hand wrenches of hundreds of
+newtons beside joint angles of a fraction of a radian — and of the returns), and
+``zero_init_action`` (the policy's action head starts at zero weights and biases, so the
+deterministic policy *is* the analytic controller at step 0 and exploration comes only from
+``log_std_init``; SB3's default 0.01-gain head starts at a nonzero residual).
 """
 
 from __future__ import annotations
@@ -34,7 +44,15 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-__all__ = ["ENV_IDS", "TrainArgs", "TrainConfigError", "load_config", "main", "train"]
+__all__ = [
+    "ENV_IDS",
+    "TrainArgs",
+    "TrainConfigError",
+    "load_config",
+    "main",
+    "normalizer_path",
+    "train",
+]
 
 DEFAULT_CONFIG = Path(__file__).parent / "hyperparams" / "ppo.yaml"
 ENV_IDS = ("carry_v0",)
@@ -45,8 +63,11 @@ _SECTIONS = {
     "eval_episodes",
     "eval_seed",
     "env_kwargs",
+    "normalize",
+    "zero_init_action",
     "ppo",
 }
+_NORMALIZE_KEYS = {"obs", "reward", "clip_obs", "clip_reward"}
 
 
 class TrainConfigError(ValueError):
@@ -140,7 +161,30 @@ def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
     entry.setdefault("eval_every", 25_000)
     entry.setdefault("eval_episodes", 2)
     entry.setdefault("eval_seed", 100_000)
+    entry.setdefault("zero_init_action", True)
+    normalize = entry.setdefault("normalize", {})
+    if not isinstance(normalize, dict) or set(normalize) - _NORMALIZE_KEYS:
+        raise TrainConfigError(
+            f"{path}: normalize must be a mapping with keys among {sorted(_NORMALIZE_KEYS)}, "
+            f"got {normalize!r}"
+        )
+    normalize.setdefault("obs", True)
+    normalize.setdefault("reward", True)
+    normalize.setdefault("clip_obs", 10.0)
+    normalize.setdefault("clip_reward", 10.0)
     return entry
+
+
+def normalizer_path(model_path: str | Path) -> Path:
+    """Where the ``VecNormalize`` statistics of a saved model lie: ``NAME.vecnormalize.pkl``
+    beside ``NAME.zip``, or SB3's ``PREFIX_vecnormalize_N_steps.pkl`` beside a checkpoint
+    ``PREFIX_N_steps.zip``."""
+    model_path = Path(model_path)
+    stem = model_path.stem
+    parts = stem.rsplit("_", 2)
+    if len(parts) == 3 and parts[2] == "steps" and parts[1].isdigit():
+        return model_path.with_name(f"{parts[0]}_vecnormalize_{parts[1]}_steps.pkl")
+    return model_path.with_name(f"{stem}.vecnormalize.pkl")
 
 
 def _device(name: str) -> str:
@@ -176,6 +220,12 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
 
     from training.evaluate import policy_function, run_episode
 
+    def save(model, name: str) -> None:
+        model.save(out / f"{name}.zip")
+        normalizer = model.get_vec_normalize_env()
+        if normalizer is not None:
+            normalizer.save(str(normalizer_path(out / f"{name}.zip")))
+
     class Throughput(BaseCallback):
         """Environment steps per second, overall and while collecting rollouts."""
 
@@ -210,8 +260,9 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
             return self.collected / n_agents / max(self.collect_s, 1e-9)
 
     class CarryEval(BaseCallback):
-        """Every ``eval_every`` agent steps: the deterministic policy on fixed seeds, logged
-        under ``eval/`` with the metrics of ``baselines.evaluate``; keeps the best model."""
+        """At the start and every ``eval_every`` agent steps: the deterministic policy on fixed
+        seeds, logged under ``eval/`` with the metrics of ``baselines.evaluate``; keeps the best
+        model."""
 
         def __init__(self) -> None:
             super().__init__()
@@ -221,6 +272,10 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
             self.history = []
             self.best = -np.inf
 
+        def _on_training_start(self) -> None:
+            if self.seeds:  # step 0: the starting policy (the analytic controller when zero-init)
+                self.evaluate()
+
         def _on_step(self) -> bool:
             if self.num_timesteps >= self.next and self.seeds:
                 self.next += self.every
@@ -228,7 +283,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
             return True
 
         def evaluate(self) -> None:
-            act = policy_function(self.model)
+            act = policy_function(self.model, self.model.get_vec_normalize_env())
             runs = [run_episode(env_kwargs, seed, act) for seed in self.seeds]
             team = [r["internal"]["team"] for r in runs if "team" in r["internal"]]
             margins = [
@@ -257,14 +312,15 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
             (out / "evaluations.json").write_text(json.dumps(self.history, indent=2))
             if row["return_mean"] > self.best:
                 self.best = row["return_mean"]
-                self.model.save(out / "best_model.zip")
+                save(self.model, "best_model")
 
     checkpoint = CheckpointCallback(
         save_freq=max(int(entry["checkpoint_every"]) // num_envs, 1),
         save_path=str(out / "checkpoints"),
         name_prefix="ppo",
+        save_vecnormalize=True,
     )
-    return Throughput(), CarryEval(), checkpoint
+    return Throughput(), CarryEval(), checkpoint, save
 
 
 def train(args: TrainArgs) -> dict:
@@ -273,7 +329,7 @@ def train(args: TrainArgs) -> dict:
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList
-    from stable_baselines3.common.vec_env import VecMonitor
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from coop_envs.carry_v0 import parallel_env
     from coop_envs.envs.config import EnvConfigError
@@ -297,6 +353,8 @@ def train(args: TrainArgs) -> dict:
         "device": device,
         "env_kwargs": env_kwargs,
         **{k: entry[k] for k in ("checkpoint_every", "eval_every", "eval_episodes", "eval_seed")},
+        "normalize": entry["normalize"],
+        "zero_init_action": bool(entry["zero_init_action"]),
         "ppo": entry["ppo"],
         "versions": {
             "python": platform.python_version(),
@@ -308,6 +366,16 @@ def train(args: TrainArgs) -> dict:
     (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
     env_fn = functools.partial(parallel_env, **env_kwargs)
     venv = VecMonitor(ParallelEnvVecEnv([env_fn] * n_envs, subprocess=args.subprocess))
+    norm = entry["normalize"]
+    if norm["obs"] or norm["reward"]:
+        venv = VecNormalize(
+            venv,
+            norm_obs=bool(norm["obs"]),
+            norm_reward=bool(norm["reward"]),
+            clip_obs=float(norm["clip_obs"]),
+            clip_reward=float(norm["clip_reward"]),
+            gamma=float(entry["ppo"].get("gamma", 0.99)),
+        )
     try:
         model = PPO(
             entry["ppo"].get("policy", "MlpPolicy"),
@@ -318,7 +386,10 @@ def train(args: TrainArgs) -> dict:
             verbose=0,
             **ppo,
         )
-        throughput, evaluation, checkpoint = _callbacks(
+        if entry["zero_init_action"]:
+            torch.nn.init.zeros_(model.policy.action_net.weight)
+            torch.nn.init.zeros_(model.policy.action_net.bias)
+        throughput, evaluation, checkpoint, save = _callbacks(
             out, entry, env_kwargs, venv.num_envs, args.robots
         )
         wall0 = time.perf_counter()
@@ -328,7 +399,7 @@ def train(args: TrainArgs) -> dict:
             progress_bar=args.progress_bar,
         )
         wall = time.perf_counter() - wall0
-        model.save(out / "model.zip")
+        save(model, "model")
     finally:
         venv.close()
     summary = {

@@ -38,6 +38,21 @@ def _integer_ratio(upper: float, lower: float) -> int | None:
     return n if n >= 1 and abs(ratio - n) <= 1e-9 * ratio else None
 
 
+def _per_axis(value, name: str) -> tuple[float, float, float]:
+    """One finite number ≥ 0 or three of them (x, y, z) → a 3-tuple of floats."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = (value, value, value)
+    try:
+        values = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise EnvConfigError(
+            f"{name} must be a finite number ≥ 0 or three of them (x, y, z), got {value!r}"
+        )
+    return values
+
+
 def _range(value, name: str, low: float = -math.inf) -> tuple[float, float]:
     pair = tuple(float(v) for v in value)
     if len(pair) != 2 or not all(math.isfinite(v) for v in pair) or not low <= pair[0] <= pair[1]:
@@ -73,8 +88,16 @@ class EnvConfig:
             ``control_period``); None: the defaults.
 
     Action scaling (an action component of 1 means the bound):
-        hand_position_bound [m], hand_rotation_bound [rad], footstep_position_bound [m],
-        footstep_yaw_bound [rad], internal_force_bound [N], internal_moment_bound [N·m].
+        hand_position_bound [m]: one number, or (x, y, z) in {W}; hand_rotation_bound [rad],
+        footstep_position_bound [m], footstep_yaw_bound [rad], internal_force_bound [N],
+        internal_moment_bound [N·m].
+        The hand bounds are small because the hands hold the object firmly: the grasp is
+        ≈1e6 N/m stiff vertically and ≈1e5 N/m horizontally (measured, see
+        :mod:`coop_envs.controllers.symmetry`), so a hand-reference residual of δ moves the
+        internal force by about K·δ until the force loop integrates it away. The defaults
+        (0.5 mm, 0.5 mm, 0.1 mm; 2 mrad) let one unit of action change the internal force by
+        ≈50–100 N: with 2 cm a policy's exploration noise alone (σ ≈ 0.1) tore the grasp with
+        ≈1 kN internal-force peaks.
         out_of_range: ``"clip"`` (finite components outside [−1, 1] are clipped) or ``"error"``
             (they raise ``ValueError``). NaN/inf always raise.
 
@@ -123,8 +146,8 @@ class EnvConfig:
     decision_period: float = 0.02
     residual_mode: str = "hold"
     carry_config: CarryConfig | None = None
-    hand_position_bound: float = 0.02
-    hand_rotation_bound: float = 0.05
+    hand_position_bound: float | tuple[float, float, float] = (5e-4, 5e-4, 1e-4)
+    hand_rotation_bound: float = 2e-3
     footstep_position_bound: float = 0.05
     footstep_yaw_bound: float = 0.1
     internal_force_bound: float = 10.0
@@ -199,8 +222,10 @@ class EnvConfig:
                 "carry_config must be a CarryConfig or None, got "
                 f"{type(self.carry_config).__name__}"
             )
+        object.__setattr__(
+            self, "hand_position_bound", _per_axis(self.hand_position_bound, "hand_position_bound")
+        )
         nonnegative = (
-            "hand_position_bound",
             "hand_rotation_bound",
             "footstep_position_bound",
             "footstep_yaw_bound",

@@ -62,9 +62,9 @@ class CarryParallelEnv(ParallelEnv):
     =====  =================================  ===========================  ========================
     index  residual                           bound (argument)             unit, frame
     =====  =================================  ===========================  ========================
-    0–2    right hand reference position δr   ``hand_position_bound``      m, {W}
+    0–2    right hand reference position δr   ``hand_position_bound``      m, {W} (x, y, z)
     3–5    right hand reference rotation δφ   ``hand_rotation_bound``      rad, exp(δφ) on the left
-    6–8    left hand reference position δr    ``hand_position_bound``      m, {W}
+    6–8    left hand reference position δr    ``hand_position_bound``      m, {W} (x, y, z)
     9–11   left hand reference rotation δφ    ``hand_rotation_bound``      rad
     12     next footstep Δx                   ``footstep_position_bound``  m, planner reference
     13     next footstep Δy                   ``footstep_position_bound``  m, planner reference

@@ -6,14 +6,22 @@
 #   sharing), so a rollout holds n_envs · n_robots · n_steps agent steps.
 # checkpoint_every, eval_every: in agent steps (SB3's num_timesteps); eval_episodes on seeds
 #   eval_seed, eval_seed + 1, ... (kept apart from the training seeds and the held-out ones).
+# normalize: SB3 VecNormalize of observations and returns (statistics saved beside the model).
+# zero_init_action: the action head starts at zero, so the policy starts as the analytic
+#   controller exactly (python -m training.train's docstring says why).
 carry_v0:
   n_envs: 2
   checkpoint_every: 50000
-  eval_every: 25000
-  eval_episodes: 2
+  eval_every: 50000
+  eval_episodes: 3
   eval_seed: 100000
+  normalize: {obs: true, reward: true, clip_obs: 10.0, clip_reward: 10.0}
+  zero_init_action: true
   env_kwargs:
     max_cycles: 500
+    # the analytic controller's internal-force error stays below ≈15 N after the grasp settles:
+    # penalise from 5 N so that the reward sees the peaks a residual could remove
+    internal_deadband: 5.0
   ppo:
     policy: MlpPolicy
     n_steps: 256
@@ -30,4 +38,5 @@ carry_v0:
       net_arch: [256, 256]
       activation_fn: Tanh
       # a residual starts near zero: the analytic controller plus small exploration
-      log_std_init: -1.0
+      # (σ = e^-2 ≈ 0.14 of the bounds: ≈0.07 mm of hand residual horizontally)
+      log_std_init: -2.0
