@@ -106,4 +106,11 @@ def test_missing_model_or_config_is_explained(model_path, tmp_path):
     with pytest.raises(FileNotFoundError, match=r"no config\.yaml beside"):
         load_run(lonely)
     (tmp_path / "config.yaml").write_text(yaml.safe_dump({"env_kwargs": {}}))
-    assert load_run(lonely)[1] == {"env_kwargs": {}}
+    assert load_run(lonely)[1] == {"env_kwargs": {}} and load_run(lonely)[2] is None
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump({"normalize": {"obs": True}}))
+    with pytest.raises(FileNotFoundError) as error:
+        load_run(lonely)
+    assert str(error.value) == (
+        f"{lonely} was trained with observation normalisation but "
+        f"{tmp_path / 'model.vecnormalize.pkl'} is missing; copy it along with the model"
+    )

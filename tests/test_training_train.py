@@ -70,7 +70,7 @@ def test_resolved_config_holds_the_overrides(run):
     assert config["env_kwargs"] == {"max_cycles": 10, "internal_deadband": 5.0, "n_robots": 2}
     assert config["ppo"]["n_steps"] == 16 and config["ppo"]["policy_kwargs"]["net_arch"] == [16, 16]
     assert config["args"]["seed"] == 3 and config["n_envs"] == 2
-    assert config["ppo"]["learning_rate"] == 0.0003  # from the file, not overridden
+    assert config["ppo"]["learning_rate"] == 1e-4  # from the file, not overridden
     assert config["normalize"] == {
         "obs": True,
         "reward": True,

@@ -24,19 +24,28 @@ carry_v0:
     internal_deadband: 5.0
   ppo:
     policy: MlpPolicy
-    n_steps: 256
+    n_steps: 512
     batch_size: 256
     n_epochs: 10
-    learning_rate: 0.0003
-    gamma: 0.99
-    gae_lambda: 0.95
+    # Small policy steps. Adam moves each weight of the zero-initialised action head by about
+    # lr per gradient step, so the action mean moves by ≈ fan-in · lr: with SB3's defaults
+    # (lr 3e-4, a 256-wide layer) that was ≈ 0.6 σ of the exploration noise per step,
+    # approx_kl 0.7 and 73 % of the samples clipped. A 64-wide policy head, lr 1e-4 and an
+    # early stop of the epochs at target_kl keep each update inside the trust region; the value
+    # network keeps its own 256-wide layers.
+    learning_rate: 0.0001
+    target_kl: 0.03
+    # an internal-force spike follows its cause within ≈ 0.1 s: a 1 s horizon (50 decisions)
+    # lowers the variance of the advantages against the 2 s of gamma 0.99
+    gamma: 0.95
+    gae_lambda: 0.9
     clip_range: 0.2
     ent_coef: 0.0
     vf_coef: 0.5
     max_grad_norm: 0.5
     policy_kwargs:
-      net_arch: [256, 256]
+      net_arch: {pi: [64, 64], vf: [256, 256]}
       activation_fn: Tanh
-      # a residual starts near zero: the analytic controller plus small exploration
-      # (σ = e^-2 ≈ 0.14 of the bounds: ≈0.07 mm of hand residual horizontally)
+      # a residual starts at zero (zero_init_action) with small exploration: σ = e^-2 ≈ 0.14
+      # of the bounds, ≈ 0.07 mm of hand residual horizontally
       log_std_init: -2.0
