@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from baselines.evaluate import run_carry
-from training.evaluate import compare_policies, load_run, main, run_episode
+from training.evaluate import compare_policies, load_run, main, plot_learning_curve, run_episode
 from training.train import TrainArgs, train
 
 ENV = {"max_cycles": 25}  # 0.5 s: 100 control periods, 40 of them after the 0.3 s settling
@@ -24,7 +24,7 @@ def model_path(tmp_path_factory):
         "ppo.n_epochs=1",
         "ppo.policy_kwargs.net_arch=[8]",
         "env_kwargs.max_cycles=25",
-        "eval_episodes=0",
+        "eval_episodes=1",  # the evaluation at step 0 only: evaluations.json for the curve
     )
     train(
         TrainArgs(
@@ -92,7 +92,13 @@ def test_command_line_writes_json_table_and_plots(model_path, tmp_path):
     table = (tmp_path / "t.md").read_text()
     assert "| residual | 0/1 |" in table and "| zero_residual | 0/1 |" in table
     names = sorted(p.name for p in (tmp_path / "plots").iterdir())
-    assert names == ["internal_wrench.png", "object_path.png", "summary.png", "zmp_x.png"]
+    assert names == [
+        "internal_wrench.png",
+        "learning.png",
+        "object_path.png",
+        "summary.png",
+        "zmp_x.png",
+    ]
 
 
 def test_missing_model_or_config_is_explained(model_path, tmp_path):
@@ -114,3 +120,13 @@ def test_missing_model_or_config_is_explained(model_path, tmp_path):
         f"{lonely} was trained with observation normalisation but "
         f"{tmp_path / 'model.vecnormalize.pkl'} is missing; copy it along with the model"
     )
+
+
+def test_learning_curve_needs_evaluations(tmp_path):
+    with pytest.raises(ValueError, match="evaluations is empty"):
+        plot_learning_curve([], tmp_path / "c.png")
+    rows = [
+        {"timesteps": 0, "return_mean": 1.0, "internal_force_peak_N": 30.0},
+        {"timesteps": 10, "return_mean": 2.0, "internal_force_peak_N": None},
+    ]
+    assert plot_learning_curve(rows, tmp_path / "c.png").stat().st_size > 0

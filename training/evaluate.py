@@ -6,6 +6,10 @@ seeds: ``python -m training.evaluate``.
     python -m training.evaluate --model runs/NAME/model.zip --episodes 10 --seed S --json PATH
         [--plot DIR] [--video PATH] [--table PATH] [--max-cycles N]
 
+``--plot`` writes the internal wrench, ZMP and object path of the first seed, the summary as
+bars and, when the run's ``evaluations.json`` lies beside the model, the learning curve
+(``learning.png``).
+
 Episode ``k`` of both policies uses seed ``S + k`` of the environment (``config.yaml`` beside
 the model gives its keyword arguments), so both see the same object mass and push. With a zero
 action ``carry_v0`` is the analytic symmetry-type controller bit for bit, hence the zero-residual
@@ -37,7 +41,14 @@ from baselines.evaluate import markdown_table, summary_row, to_json
 from coop_envs.carry_v0 import parallel_env
 from coop_envs.metrics import internal_wrench_stats, orientation_error, zmp_margin_stats
 
-__all__ = ["POLICIES", "compare_policies", "load_run", "main", "run_episode"]
+__all__ = [
+    "POLICIES",
+    "compare_policies",
+    "load_run",
+    "main",
+    "plot_learning_curve",
+    "run_episode",
+]
 
 POLICIES = ("residual", "zero_residual")
 
@@ -351,6 +362,43 @@ def plot(comparison: dict, directory: str | Path) -> list[Path]:
     return [*paths, path]
 
 
+_CURVE_KEYS = (
+    ("return_mean", "return (deterministic)"),
+    ("internal_force_peak_N", "F^I peak [N]"),
+    ("zmp_margin_min_m", "min ZMP margin [m]"),
+    ("object_position_error_max_m", "max object error [m]"),
+)
+
+
+def plot_learning_curve(evaluations: list[dict], path: str | Path) -> Path:
+    """The periodic evaluations of a training run (``evaluations.json``: its first row is the
+    starting policy, the analytic controller for a zero-initialised residual) against agent
+    steps, with the starting value as a dashed line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not evaluations:
+        raise ValueError("evaluations is empty: the run made no periodic evaluation")
+    steps = [row["timesteps"] for row in evaluations]
+    fig, axes = plt.subplots(1, len(_CURVE_KEYS), figsize=(3.2 * len(_CURVE_KEYS), 3))
+    for ax, (key, title) in zip(axes, _CURVE_KEYS, strict=True):
+        values = [np.nan if row.get(key) is None else row[key] for row in evaluations]
+        ax.plot(steps, values, "o-", color="C0", markersize=3)
+        ax.axhline(values[0], color="C1", linestyle="--", linewidth=1, label="start")
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("agent steps", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m training.evaluate", description=__doc__.split("\n\n")[0]
@@ -382,6 +430,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     if args.plot:
         plot(comparison, args.plot)
+        history = Path(args.model).parent / "evaluations.json"
+        if history.is_file() and json.loads(history.read_text()):
+            plot_learning_curve(json.loads(history.read_text()), Path(args.plot) / "learning.png")
     if args.video:
         run_episode(
             env_kwargs,
