@@ -26,6 +26,8 @@ def as_array(value, shape: Sequence[int | None], name: str) -> np.ndarray:
     """
     array = np.asarray(value, dtype=float)
     expected = tuple(shape)
+    if array.shape == expected:  # the common case, checked first: it runs every control period
+        return array
     if array.ndim != len(expected) or any(
         want is not None and got != want for got, want in zip(array.shape, expected, strict=True)
     ):
@@ -38,7 +40,7 @@ def as_array(value, shape: Sequence[int | None], name: str) -> np.ndarray:
 
 def check_finite(array: np.ndarray, name: str) -> np.ndarray:
     """Raise ``ValueError`` when ``array`` holds NaN or inf; return it unchanged otherwise."""
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise ValueError(f"{name} must be finite, got NaN or inf")
     return array
 

@@ -21,6 +21,7 @@ from coop_envs._validation import ShapeError, as_array, as_finite_array
 __all__ = [
     "InvalidRotationError",
     "check_rotation",
+    "cross3",
     "pose_error",
     "skew",
     "small_displacement",
@@ -44,6 +45,27 @@ _NEAR_PI = 1e-3
 _ROTATION_TOLERANCE = 1e-6
 
 
+_EYE3 = np.eye(3)
+
+
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` over the last axis (size 3) of float arrays that broadcast, unchecked (for the
+    per-period hot paths; public functions validate before calling it).
+
+    The same floating-point operations as ``np.cross`` (hence bit-identical results), without
+    its axis handling, which costs ≈ 10× more on (3,) or (p, 3) arrays.
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    if a.ndim == 1 and b.ndim == 1:
+        return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
+
+
 class InvalidRotationError(ValueError):
     """A matrix given as a rotation is not orthonormal with determinant +1."""
 
@@ -57,8 +79,8 @@ def check_rotation(rotation, name: str = "rotation") -> np.ndarray:
             than 1e-6.
     """
     matrix = as_finite_array(rotation, (3, 3), name)
-    orthogonality = np.abs(matrix.T @ matrix - np.eye(3)).max()
-    determinant = np.linalg.det(matrix)
+    orthogonality = np.abs(matrix.T @ matrix - _EYE3).max()
+    determinant = cross3(matrix[0], matrix[1]) @ matrix[2]  # np.linalg.det costs 5× more
     if orthogonality > _ROTATION_TOLERANCE or abs(determinant - 1.0) > _ROTATION_TOLERANCE:
         raise InvalidRotationError(
             f"{name} is not a rotation matrix: max|RᵀR − I| = {orthogonality:.3g}, "
@@ -272,5 +294,5 @@ def wrenches_to_point(rotations, offsets, wrenches) -> np.ndarray:
     r = as_array(offsets, (p, 3), "offsets")
     w = as_array(wrenches, (p, 6), "wrenches")
     force_world = np.einsum("pij,pj->pi", rot, w[:, :3])
-    moment_world = np.einsum("pij,pj->pi", rot, w[:, 3:]) + np.cross(r, force_world)
+    moment_world = np.einsum("pij,pj->pi", rot, w[:, 3:]) + cross3(r, force_world)
     return np.concatenate([force_world, moment_world], axis=1)

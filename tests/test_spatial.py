@@ -9,6 +9,7 @@ from coop_envs._validation import ShapeError
 from coop_envs.spatial import (
     InvalidRotationError,
     check_rotation,
+    cross3,
     pose_error,
     skew,
     small_displacement,
@@ -206,3 +207,18 @@ def test_batched_exp_and_log_match_the_single_versions():
     np.testing.assert_allclose(logs, phis, atol=1e-8)
     with pytest.raises(ShapeError, match=r"rotations must have shape \(n, 3, 3\), got \(3, 3\)"):
         so3_log_many(np.eye(3))
+
+
+def test_cross3_is_np_cross_bit_for_bit():
+    rng = np.random.default_rng(4)
+    for shape_a, shape_b in (((3,), (3,)), ((5, 3), (5, 3)), ((5, 3), (3,)), ((2, 4, 3), (4, 3))):
+        a = rng.normal(size=shape_a) * 10.0 ** rng.integers(-8, 8, size=shape_a)
+        b = rng.normal(size=shape_b)
+        got = cross3(a, b)
+        assert got.shape == np.cross(a, b).shape
+        np.testing.assert_array_equal(got, np.cross(a, b))
+
+
+def test_rotation_check_rejects_a_reflection():
+    with pytest.raises(InvalidRotationError, match=r"det R = -1;"):
+        check_rotation(np.diag([1.0, 1.0, -1.0]))

@@ -41,7 +41,13 @@ import numpy as np
 
 from coop_envs._validation import as_finite_array
 from coop_envs.cooperation import InternalWrenchBasis, load_sharing_inverse
-from coop_envs.spatial import check_rotation, so3_exp_many, so3_log_many, wrenches_to_point
+from coop_envs.spatial import (
+    check_rotation,
+    cross3,
+    so3_exp_many,
+    so3_log_many,
+    wrenches_to_point,
+)
 
 __all__ = ["SymmetryConfig", "SymmetryLaw", "SymmetryOutput", "grasp_sticks"]
 
@@ -310,5 +316,5 @@ class SymmetryLaw:
         tips, _ = self._tips(self._hand_positions, self._hand_rotations)
         offsets = self._hand_positions - tips  # from O to each hand
         force_hand = np.einsum("pij,pj->pi", rot_t, wrench_object[:, :3])
-        moment_o = wrench_object[:, 3:] - np.cross(offsets, wrench_object[:, :3])
+        moment_o = wrench_object[:, 3:] - cross3(offsets, wrench_object[:, :3])
         return np.concatenate([force_hand, np.einsum("pij,pj->pi", rot_t, moment_o)], axis=1)

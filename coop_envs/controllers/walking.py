@@ -52,6 +52,7 @@ from coop_envs._validation import as_finite_array
 from coop_envs.robot import constants as C
 from coop_envs.robot.ik import IKTargets, IKWeights, Pose, WholeBodyIK
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.spatial import cross3
 from coop_envs.walking.footsteps import (
     Foot,
     StepLimits,
@@ -325,13 +326,6 @@ def split_between_feet(zmp, feet_xy, single_support_foot: Foot | None):
     t = float(np.clip((zmp - feet_xy[0]) @ across / (across @ across), 0.0, 1.0))
     offset = zmp - (feet_xy[0] + t * across)
     return np.array([1.0 - t, t]), feet_xy + offset
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b of two (3,) vectors (np.cross costs ten times more on such small arrays)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
 
 
 def _mean_heading(yaw) -> float:
@@ -748,7 +742,7 @@ class WalkingController:
             f_k = alpha[k] * force
             arm = np.array([cop[k, 0], cop[k, 1], 0.0]) - soles_ref[k]
             ground[k, :3] = f_k
-            ground[k, 3:] = _cross(arm, f_k)
+            ground[k, 3:] = cross3(arm, f_k)
             wrenches[_SOLES[k]] = ground[k]
         tau = self.model.inverse_dynamics(result.q, v_ref, self._a_ref, wrenches)
         tau_ff = tau[_NV_ROOT:]
@@ -763,7 +757,7 @@ class WalkingController:
                     continue
                 f_k = alpha[k] * force
                 arm = np.array([cop[k, 0], cop[k, 1], 0.0]) - ft_position[k]
-                desired = ft_rotation[k].T @ _cross(arm, f_k)  # (3,) in F/T axes
+                desired = ft_rotation[k].T @ cross3(arm, f_k)  # (3,) in F/T axes
                 measured = ground_wrench[k, 3:]
                 # pitch about y, roll about x; the joint torque on the foot is −(ground torque)
                 error = np.array([measured[1] - desired[1], measured[0] - desired[0]])

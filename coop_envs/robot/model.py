@@ -26,6 +26,7 @@ import pinocchio as pin
 from coop_envs._validation import as_finite_array
 from coop_envs.robot import constants as C
 from coop_envs.robot.mjcf import asset_path
+from coop_envs.spatial import cross3
 
 __all__ = ["HumanoidModel", "ModelMismatchError", "UnknownFrameError"]
 
@@ -227,7 +228,7 @@ class HumanoidModel:
                 w = as_finite_array(wrench, (6,), f"frame_wrenches[{name!r}]")
                 origin = self.data.oMf[self.frame_id(name)].translation
                 # to {W} at the world origin, then into the parent joint's frame
-                world = pin.Force(w[:3], w[3:] + np.cross(origin, w[:3]))
+                world = pin.Force(w[:3], w[3:] + cross3(origin, w[:3]))
                 self._fext[frame.parentJoint] += self.data.oMi[frame.parentJoint].actInv(world)
             tau = pin.rnea(self.model, self.data, q, v, a, self._fext).copy()
         else:
