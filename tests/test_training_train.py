@@ -67,7 +67,12 @@ def test_training_writes_model_config_logs_and_checkpoints(run):
 
 def test_resolved_config_holds_the_overrides(run):
     config = yaml.safe_load((run / "config.yaml").read_text())
-    assert config["env_kwargs"] == {"max_cycles": 10, "internal_deadband": 5.0, "n_robots": 2}
+    assert config["env_kwargs"] == {
+        "max_cycles": 10,
+        "internal_deadband": 5.0,
+        "hand_rotation_bound": 0.0,
+        "n_robots": 2,
+    }
     assert config["ppo"]["n_steps"] == 16 and config["ppo"]["policy_kwargs"]["net_arch"] == [16, 16]
     assert config["args"]["seed"] == 3 and config["n_envs"] == 2
     assert config["ppo"]["learning_rate"] == 1e-4  # from the file, not overridden
@@ -113,7 +118,7 @@ def test_a_zero_initialised_residual_starts_as_the_analytic_controller(tmp_path)
 def test_saved_model_reloads_and_goes_on_training(run, tmp_path):
     model = PPO.load(run / "model.zip", device="cpu")
     assert model.num_timesteps == 128
-    assert model.policy.log_std.detach().numpy() == pytest.approx(-2.0, abs=0.05)
+    assert model.policy.log_std.detach().numpy() == pytest.approx(-3.0, abs=0.05)
     obs = np.random.default_rng(0).normal(size=(2, model.observation_space.shape[0]))
     actions, _ = model.predict(obs.astype(np.float32), deterministic=True)
     assert actions.shape == (2, 21)

@@ -22,6 +22,9 @@ carry_v0:
     # the analytic controller's internal-force error stays below ≈15 N after the grasp settles:
     # penalise from 5 N so that the reward sees the peaks a residual could remove
     internal_deadband: 5.0
+    # no hand-rotation residual: its exploration noise alone tripled the spike penalty and it
+    # has no lever on the peak (the inter-robot force F^I_AB along x at each touch-down)
+    hand_rotation_bound: 0.0
   ppo:
     policy: MlpPolicy
     n_steps: 512
@@ -46,6 +49,8 @@ carry_v0:
     policy_kwargs:
       net_arch: {pi: [64, 64], vf: [256, 256]}
       activation_fn: Tanh
-      # a residual starts at zero (zero_init_action) with small exploration: σ = e^-2 ≈ 0.14
-      # of the bounds, ≈ 0.07 mm of hand residual horizontally
-      log_std_init: -2.0
+      # a residual starts at zero (zero_init_action) with small exploration: σ = e^-3 ≈ 0.05
+      # of the bounds, ≈ 0.025 mm (≈ 2.5 N) of hand residual horizontally. At σ = e^-2 the
+      # noise alone cost 3.5× the analytic controller's spike penalty and 12× its rate penalty
+      # (measured on seed 100000), which is what PPO then learned to compensate.
+      log_std_init: -3.0
