@@ -18,7 +18,8 @@ assumes) times a uniform factor in [0.9, 1.1], and a horizontal push of ``--push
 (default 20 N) for 0.1 s on the object in a random direction at a random time in the middle
 third of the run.
 
-Metrics (DESIGN.md, computed by :mod:`coop_envs.metrics`):
+Metrics (DESIGN.md; :func:`coop_envs.envs.episode.episode_metrics` from every control period of
+:class:`coop_envs.envs.core.CarryCore`, the environment's core with no residual):
 
 * per robot: ``fell``, ``time_of_fall_s``, ``zmp_margin_min_m``, ``zmp_margin_mean_m`` — the
   ZMP from the ankle F/T against the support polygon of the soles that carry load (ground-truth
@@ -40,32 +41,14 @@ import json
 import math
 import sys
 import time
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
-from baselines.walk import apply_command, sole_poses
-from coop_envs.controllers.carry import (
-    CONTROLLERS,
-    CarryConfig,
-    CarryController,
-    carry_basis,
-)
-from coop_envs.envs.core import robot_readings
-from coop_envs.metrics import (
-    FallCriterion,
-    internal_wrench_stats,
-    orientation_error,
-    torso_tilt,
-    zmp_margin_stats,
-)
-from coop_envs.robot.model import HumanoidModel
-from coop_envs.sim import Scene, SceneConfig, SensorReadout
-from coop_envs.sim.scene import OBJECT_BODY
-from coop_envs.sim.stability import unstable_reason
-from coop_envs.spatial import wrenches_to_point
-from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
+from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
+from coop_envs.envs.config import EnvConfig
+from coop_envs.envs.core import CarryCore
+from coop_envs.envs.episode import EpisodeLog, episode_metrics
 
 __all__ = [
     "compare",
@@ -76,10 +59,6 @@ __all__ = [
     "to_json",
     "without_series",
 ]
-
-# The ZMP margin is counted from this time [s]: the keyframe's contacts settle first, as in
-# baselines.walk.
-_SETTLE_S = 0.3
 
 
 def run_carry(
@@ -94,174 +73,63 @@ def run_carry(
     record: bool = False,
     video: str | None = None,
 ) -> dict:
-    """Run one carrying episode and return its metrics (and, with ``record``, time series)."""
+    """Run one carrying episode and return its metrics (and, with ``record``, time series).
+
+    The loop is :meth:`coop_envs.envs.core.CarryCore.control_step` with no residual, until
+    ``duration``, the first fall or an unstable simulation; the metrics are
+    :func:`coop_envs.envs.episode.episode_metrics`. ``controller_us_per_step`` is the team
+    controller's wall time per control period [µs]; with ``record`` the series also hold
+    ``controller_fi`` (the internal wrench the controller estimated, (K, 6(p−1))).
+    """
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration must be a positive number of seconds, got {duration}")
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {list(CONTROLLERS)}, got {controller!r}")
-    rng = np.random.default_rng(seed)
-    nominal = Scene(SceneConfig(n_robots=n_robots))
-    nominal_mass = float(nominal.model.body(OBJECT_BODY).mass[0])
-    mass_factor = float(rng.uniform(0.9, 1.1))
-    scene = Scene(SceneConfig(n_robots=n_robots, object_mass=nominal_mass * mass_factor))
-    model = scene.model
-    data = scene.make_data("grasp")
-    readout = SensorReadout(scene)
-    humanoid = HumanoidModel(scene.config.robot)
-    n = n_robots
-    obj = model.body(OBJECT_BODY).id
-    feet0 = np.stack([sole_poses(scene, data, i) for i in range(n)])
-    grasp_sites = np.stack([r.grasp_sites for r in scene.robots])  # (n, 2)
-    hands0 = (
-        data.site_xpos[grasp_sites].copy(),
-        data.site_xmat[grasp_sites].reshape(n, 2, 3, 3).copy(),
+    env_config = EnvConfig(
+        n_robots=n_robots,
+        controller=controller,
+        speed=speed,
+        push_force=push_force,
+        carry_config=config,
     )
-    base = config if config is not None else CarryConfig()
-    config = CarryConfig(**{**base.__dict__, "controller": controller, "speed": speed})
-    team = CarryController(
-        humanoid,
-        feet0,
-        hands0,
-        data.xpos[obj].copy(),
-        data.xmat[obj].reshape(3, 3).copy(),
-        nominal_mass,
-        config,
-    )
-    basis = carry_basis(n)
-    period = scene.config.control_period
-    n_sub = scene.n_substeps
-    n_periods = round(duration / period)
-    push_time = float(rng.uniform(duration / 3, 2 * duration / 3))
-    push_angle = float(rng.uniform(-math.pi, math.pi))
-    push = push_force * np.array([math.cos(push_angle), math.sin(push_angle), 0.0])
-    fall = FallCriterion()
-    waists = np.array([r.waist_body for r in scene.robots])
-    nominal_height = data.xpos[waists, 2].copy()
-    sole = SoleGeometry(*(2 * model.geom_size[scene.robots[0].sole_geoms[0], :2]))
-    rotation0 = data.xmat[obj].reshape(3, 3).copy()
-    renderer = _make_renderer(model) if video else None
+    core = CarryCore(env_config, duration=duration)
+    log = EpisodeLog(core)
+    core.reset(np.random.default_rng(seed))
+    period = env_config.control_period
+    renderer = _make_renderer(core.model) if video else None
     frames = []
-
-    margins = np.full((n_periods, n), np.nan)
-    internal = np.full((n_periods, 6 * (n * 2 - 1)), np.nan)
-    position_error = np.full(n_periods, np.nan)
-    orientation_err = np.full(n_periods, np.nan)
-    series = {k: [] for k in ("t", "object", "object_ref", "zmp", "zmp_bounds_x", "controller_fi")}
-    fell = np.zeros(n, dtype=bool)
-    time_of_fall = [None] * n
-    reason = None
-    timings = []
-    k_done = 0
-    x0 = float(data.xpos[obj, 0])
-    reading = readout.read(data)
     wall0 = time.perf_counter()
-    for k in range(n_periods):
-        t = k * period
-        outputs, diag = team.step(robot_readings(reading, n))
-        for i, output in enumerate(outputs):
-            apply_command(scene, data, i, output)
-        timings.append(sum(o.diagnostics.timings.total for o in outputs))
-        push_on = push_force > 0 and push_time <= t < push_time + 0.1
-        data.xfrc_applied[obj, :3] = push if push_on else 0.0
-        reading = readout.step_averaged(data, n_sub)
-        reason = unstable_reason(data)
-        k_done = k + 1
-        if reason is not None:
-            break
-        t_end = t + period
-        # team metrics from the measured wrist wrenches, with the true poses
-        rotations = data.site_xmat[grasp_sites].reshape(2 * n, 3, 3)
-        positions = data.site_xpos[grasp_sites].reshape(2 * n, 3)
-        wrench_object = wrenches_to_point(
-            rotations, positions - data.xpos[obj], reading.hand_wrench.reshape(2 * n, 6)
-        )
-        _, internal[k] = basis.split(wrench_object.ravel())
-        reference = team.object_reference(t_end)
-        position_error[k] = float(np.linalg.norm(data.xpos[obj] - reference))
-        orientation_err[k] = orientation_error(data.xmat[obj].reshape(3, 3), rotation0)
-        zmp = readout.zmp(data, reading)
-        bounds = np.full((n, 2), np.nan)
-        for i in range(n):
-            if bool(zmp.valid[i]) and t_end > _SETTLE_S:
-                polygon = support_polygon(sole_poses(scene, data, i), zmp.in_contact[i], sole)
-                margins[k, i] = signed_distance(zmp.zmp[i, :2], polygon)
-                bounds[i] = polygon[:, 0].min(), polygon[:, 0].max()
-            if not fell[i]:
-                rot = data.xmat[waists[i]].reshape(3, 3)
-                if fall.has_fallen(data.xpos[waists[i], 2], nominal_height[i], torso_tilt(rot)):
-                    fell[i], time_of_fall[i] = True, t_end
-        if record:
-            series["t"].append(t_end)
-            series["object"].append(data.xpos[obj].copy())
-            series["object_ref"].append(reference)
-            series["zmp"].append(np.where(zmp.valid[:, None], zmp.zmp[:, :2], np.nan))
-            series["zmp_bounds_x"].append(bounds)
-            series["controller_fi"].append(diag.wrench_internal)
+    for k in range(round(duration / period)):
+        record_k = core.control_step()
         if renderer is not None and k % 7 == 0:
-            frames.append(_render(renderer, data, obj))
-        if fell.any():
+            frames.append(_render(renderer, core.data, core.object_body))
+        if record_k.unstable is not None or record_k.fell.any():
             break
     wall = time.perf_counter() - wall0
-    sim_s = k_done * period
-    valid = slice(0, k_done)
+    metrics = episode_metrics(core, log, spike_threshold, record)
+    periods = core.profile.periods + (log.records[-1].unstable is not None)
     result = {
-        "robots": n,
+        "robots": n_robots,
         "controller": controller,
         "speed_mps": speed,
         "duration_s": duration,
         "seed": seed,
-        "object_mass_kg": nominal_mass * mass_factor,
-        "object_mass_assumed_kg": nominal_mass,
-        "push": {"force_N": push_force, "time_s": push_time, "direction_rad": push_angle},
-        "unstable": reason is not None,
-        "unstable_reason": reason,
-        "sim_s": sim_s,
+        "object_mass_kg": core.nominal_mass * core.perturbation.mass_factor,
+        "object_mass_assumed_kg": core.nominal_mass,
+        "push": {
+            "force_N": push_force,
+            "time_s": core.perturbation.push_time,
+            "direction_rad": core.perturbation.push_angle,
+        },
         "wall_s": wall,
-        "real_time_factor": sim_s / wall if wall > 0 else None,
-        "controller_us_per_step": float(np.mean(timings)) if timings else None,
-        "robots_metrics": [],
-        "internal": {},
-        "internal_labels": list(basis.labels),
-        "spike_threshold_N": spike_threshold,
+        "real_time_factor": metrics["sim_s"] / wall if wall > 0 else None,
+        "controller_us_per_step": 1e6 * core.profile.totals["controller"] / periods,
+        **metrics,
     }
-    for i in range(n):
-        column = margins[valid, i]
-        stats = zmp_margin_stats(column) if np.isfinite(column).any() else None
-        result["robots_metrics"].append(
-            {
-                "fell": bool(fell[i]),
-                "time_of_fall_s": time_of_fall[i],
-                "zmp_margin_min_m": None if stats is None else stats.min_m,
-                "zmp_margin_mean_m": None if stats is None else stats.mean_m,
-            }
-        )
-    measured = internal[valid]
-    measured = measured[np.all(np.isfinite(measured), axis=1)]
-    settled = measured[round(_SETTLE_S / period) :]  # the keyframe's welds settle first
-    desired = team.law.internal_desired
-    if settled.shape[0]:
-        per_label = settled.reshape(-1, len(basis.labels), 6)
-        desired_rows = desired.reshape(len(basis.labels), 6)
-        for j, label in enumerate(basis.labels):
-            s = internal_wrench_stats(per_label[:, j], desired_rows[j], spike_threshold)
-            result["internal"][label] = asdict(s)
-        error = per_label - desired_rows
-        worst = np.argmax(np.linalg.norm(error[:, :, :3], axis=2), axis=1)
-        team_series = error[np.arange(error.shape[0]), worst]
-        s = internal_wrench_stats(team_series, np.zeros(6), spike_threshold)
-        result["internal"]["team"] = asdict(s)
-    finite = position_error[valid][np.isfinite(position_error[valid])]
-    result["object_position_error_max_m"] = float(finite.max()) if finite.size else None
-    result["object_position_error_rms_m"] = (
-        float(np.sqrt(np.mean(finite**2))) if finite.size else None
-    )
-    finite = orientation_err[valid][np.isfinite(orientation_err[valid])]
-    result["object_orientation_error_max_rad"] = float(finite.max()) if finite.size else None
-    result["distance_carried_m"] = float(data.xpos[obj, 0] - x0)
-    result["fell"] = bool(fell.any())
     if record:
-        result["series"] = {k: np.asarray(v) for k, v in series.items()}
-        result["series"]["internal"] = measured
+        result["series"]["controller_fi"] = np.stack(
+            [r.diagnostics.wrench_internal for r in log.records]
+        )
     if renderer is not None:
         from baselines.walk import _write_video
 

@@ -1,4 +1,6 @@
-"""CarryCore: the zero residual reproduces baselines.evaluate.run_carry bit for bit."""
+"""CarryCore: baselines.evaluate.run_carry is the core with no residual (its series, stop rule
+and metrics are the core's own records), and a zero action through the environment's decision
+steps reproduces it bit for bit."""
 
 import numpy as np
 import pytest
@@ -23,7 +25,7 @@ def test_other_controllers_reproduce_run_carry(controller):
     core = CarryCore(EnvConfig(controller=controller, decision_period=0.005, max_cycles=20))
     core.reset(np.random.default_rng(1))
     internal = []
-    for _ in range(20):  # run_carry stops at the first fall, so stop the core there too
+    for _ in range(20):  # run_carry stops at the first fall
         record = core.control_step(None)
         internal.append(record.internal)
         if record.fell.any():

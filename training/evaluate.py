@@ -15,12 +15,9 @@ the model gives its keyword arguments), so both see the same object mass and pus
 action ``carry_v0`` is the analytic symmetry-type controller bit for bit, hence the zero-residual
 column is the ``baselines.evaluate`` baseline for ``duration = max_cycles · decision_period``.
 
-The metrics are those of :func:`baselines.evaluate.run_carry`, computed the same way from every
-control period (not only every decision step), with the same keys: per robot ``fell``,
-``time_of_fall_s``, ``zmp_margin_min_m``/``zmp_margin_mean_m`` (from 0.3 s on); the team's
-internal-force error ``peak_N``, ``rms_N``, ``spikes`` and moment error (from 0.3 s on, per label
-and for the team: the worst label at each sample); the object's position and orientation
-tracking error and the distance carried. The summary and the markdown table are
+The metrics are :func:`coop_envs.envs.episode.episode_metrics`, the function
+:func:`baselines.evaluate.run_carry` uses too: computed from every control period (not only
+every decision step), with the same keys; the summary and the markdown table are
 :mod:`baselines.evaluate`'s.
 """
 
@@ -31,7 +28,6 @@ import json
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +35,7 @@ import yaml
 
 from baselines.evaluate import markdown_table, summary_row, to_json
 from coop_envs.carry_v0 import parallel_env
-from coop_envs.metrics import internal_wrench_stats, orientation_error, zmp_margin_stats
+from coop_envs.envs.episode import EpisodeLog, episode_metrics
 
 __all__ = [
     "POLICIES",
@@ -52,34 +48,6 @@ __all__ = [
 
 POLICIES = ("residual", "zero_residual")
 
-# As baselines.evaluate: the keyframe's contacts and welds settle before metrics count [s].
-_SETTLE_S = 0.3
-
-
-class _PeriodLog:
-    """Collects every control period of a :class:`~coop_envs.envs.core.CarryCore` (it wraps the
-    instance's ``control_step``; a reset does not replace the core, so it survives resets)."""
-
-    def __init__(self, core) -> None:
-        self.core = core
-        self.records, self.positions, self.rotations = [], [], []
-        inner = core.control_step
-
-        def control_step(residual=None):
-            record = inner(residual)
-            obj = core.object_body
-            self.records.append(record)
-            self.positions.append(core.data.xpos[obj].copy())
-            self.rotations.append(core.data.xmat[obj].reshape(3, 3).copy())
-            return record
-
-        core.control_step = control_step
-
-    def clear(self) -> None:
-        self.records.clear()
-        self.positions.clear()
-        self.rotations.clear()
-
 
 def run_episode(
     env_kwargs: dict,
@@ -90,25 +58,24 @@ def run_episode(
     video: str | None = None,
 ) -> dict:
     """One episode of ``carry_v0(**env_kwargs)`` reset with ``seed``; returns the metrics of
-    :func:`baselines.evaluate.run_carry` (same keys; with ``record``, its time series).
+    :func:`~coop_envs.envs.episode.episode_metrics` (with ``record``, its time series) and the
+    episode's ``termination_reason``, ``decision_steps``, ``return_mean`` (over agents).
 
     Args:
         policy: maps the (n_agents, obs) observations to (n_agents, 21) actions in [−1, 1];
             None is the zero residual (the analytic controller).
     """
-    if spike_threshold <= 0:
+    if not spike_threshold > 0:
         raise ValueError(f"spike_threshold must be a positive force [N], got {spike_threshold}")
     kwargs = dict(env_kwargs)
     if video:
         kwargs["render_mode"] = "rgb_array"
     env = parallel_env(**kwargs)
-    log = _PeriodLog(env.core)
+    log = EpisodeLog(env.core)
     observations, _ = env.reset(seed=seed)
     core = env.core
     agents = list(env.possible_agents)
     n = len(agents)
-    rotation0 = core.object_rotation0.copy()
-    x0 = float(core.object_position0[0])
     frames = [env.render()] if video else []
     episode_return = np.zeros(n)
     reason, cycles = None, 0
@@ -127,12 +94,7 @@ def run_episode(
     wall = time.perf_counter() - wall0
     env.close()
     cfg = env.config
-    period = cfg.control_period
-    records = log.records
-    t = np.array([r.time for r in records])
-    margins = np.stack([r.margins for r in records])  # (K, n)
-    margins[t <= _SETTLE_S] = np.nan
-    fell = records[-1].fell
+    metrics = episode_metrics(core, log, spike_threshold, record)
     result = {
         "robots": n,
         "controller": cfg.controller,
@@ -146,100 +108,18 @@ def run_episode(
             "time_s": core.perturbation.push_time,
             "direction_rad": core.perturbation.push_angle,
         },
-        "unstable": records[-1].unstable is not None,
-        "unstable_reason": records[-1].unstable,
         "termination_reason": reason,
         "decision_steps": cycles,
-        "sim_s": float(t[-1]),
         "wall_s": wall,
-        "real_time_factor": float(t[-1]) / wall if wall > 0 else None,
+        "real_time_factor": metrics["sim_s"] / wall if wall > 0 else None,
         "return_mean": float(episode_return.mean()),
-        "robots_metrics": [],
-        "internal": {},
-        "internal_labels": list(core.basis.labels),
-        "spike_threshold_N": spike_threshold,
+        **metrics,
     }
-    for i in range(n):
-        column = margins[:, i]
-        stats = zmp_margin_stats(column) if np.isfinite(column).any() else None
-        fall_times = t[[r.fell[i] for r in records]]
-        result["robots_metrics"].append(
-            {
-                "fell": bool(fell[i]),
-                "time_of_fall_s": float(fall_times[0]) if fall_times.size else None,
-                "zmp_margin_min_m": None if stats is None else stats.min_m,
-                "zmp_margin_mean_m": None if stats is None else stats.mean_m,
-            }
-        )
-    internal = np.stack([r.internal for r in records])  # (K, 6(p−1))
-    finite = np.all(np.isfinite(internal), axis=1)
-    measured = internal[finite]
-    settled = measured[round(_SETTLE_S / period) :]
-    labels = core.basis.labels
-    desired = core.internal_desired.reshape(len(labels), 6)
-    if settled.shape[0]:
-        per_label = settled.reshape(-1, len(labels), 6)
-        for j, label in enumerate(labels):
-            stats = internal_wrench_stats(per_label[:, j], desired[j], spike_threshold)
-            result["internal"][label] = asdict(stats)
-        error = per_label - desired
-        worst = np.argmax(np.linalg.norm(error[:, :, :3], axis=2), axis=1)
-        team = error[np.arange(error.shape[0]), worst]
-        result["internal"]["team"] = asdict(
-            internal_wrench_stats(team, np.zeros(6), spike_threshold)
-        )
-    positions = np.stack(log.positions)
-    references = np.stack([r.object_reference for r in records])
-    position_error = np.linalg.norm(positions - references, axis=1)[finite]
-    orientation = np.array(
-        [
-            orientation_error(rotation, rotation0)
-            for rotation, ok in zip(log.rotations, finite, strict=True)
-            if ok
-        ]
-    )
-    result["object_position_error_max_m"] = (
-        float(position_error.max()) if position_error.size else None
-    )
-    result["object_position_error_rms_m"] = (
-        float(np.sqrt(np.mean(position_error**2))) if position_error.size else None
-    )
-    result["object_orientation_error_max_rad"] = (
-        float(orientation.max()) if orientation.size else None
-    )
-    result["distance_carried_m"] = float(positions[-1, 0] - x0)
-    result["fell"] = bool(fell.any())
-    if record:
-        bounds = np.full((len(records), n, 2), np.nan)
-        zmp = np.full((len(records), n, 2), np.nan)
-        for k, r in enumerate(records):
-            if r.zmp is None:
-                continue
-            zmp[k] = np.where(r.zmp.valid[:, None], r.zmp.zmp[:, :2], np.nan)
-            for i in range(n):
-                if bool(r.zmp.valid[i]) and r.time > _SETTLE_S:
-                    bounds[k, i] = _sole_bounds_x(r.soles[i], r.zmp.in_contact[i], core)
-        result["series"] = {
-            "t": t,
-            "object": positions,
-            "object_ref": references,
-            "zmp": zmp,
-            "zmp_bounds_x": bounds,
-            "internal": measured,
-        }
     if video:
         from baselines.walk import _write_video
 
         _write_video(video, frames, 1.0 / cfg.decision_period)
     return result
-
-
-def _sole_bounds_x(soles, in_contact, core) -> tuple[float, float]:
-    """x extent of the support polygon (for the ZMP plot of :mod:`baselines.carry_plots`)."""
-    from coop_envs.walking.support import support_polygon
-
-    polygon = support_polygon(soles, in_contact, core.sole)
-    return float(polygon[:, 0].min()), float(polygon[:, 0].max())
 
 
 def load_run(model_path: str | Path):
