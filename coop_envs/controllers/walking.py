@@ -340,7 +340,7 @@ def _yaw_rotation(yaw: float) -> np.ndarray:
 
 def _clip_into_polygon(point: np.ndarray, polygon: np.ndarray, margin: float) -> np.ndarray:
     """``point`` moved into the convex CCW ``polygon`` shrunk by ``margin`` (nearest point)."""
-    edge = np.roll(polygon, -1, axis=0) - polygon  # (m, 2)
+    edge = np.concatenate((polygon[1:], polygon[:1])) - polygon  # (m, 2): to the next vertex
     normal = np.stack([edge[:, 1], -edge[:, 0]], axis=1)  # outward
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     offset = np.einsum("ij,ij->i", normal, polygon) - margin  # n·x ≤ offset inside

@@ -73,10 +73,11 @@ def convex_hull(points) -> np.ndarray:
     """
     pts = as_finite_array(points, (None, 2), "points")
     order = np.lexsort((pts[:, 1], pts[:, 0]))
-    pts = pts[order]
+    # Python floats: the same IEEE arithmetic as on array elements, at a fraction of the cost
+    pts = pts[order].tolist()
 
-    def half_hull(sequence: np.ndarray) -> list[np.ndarray]:
-        chain: list[np.ndarray] = []
+    def half_hull(sequence: list) -> list:
+        chain: list = []
         for point in sequence:
             while len(chain) >= 2:
                 o, a = chain[-2], chain[-1]
@@ -135,7 +136,7 @@ def signed_distance(points, polygon) -> np.ndarray:
     v = as_finite_array(polygon, (None, 2), "polygon")
     if v.shape[0] < 3:
         raise ShapeError(f"polygon must have at least 3 vertices, got {v.shape[0]}")
-    edge = np.roll(v, -1, axis=0) - v  # (m, 2)
+    edge = np.concatenate((v[1:], v[:1])) - v  # (m, 2): to the next vertex
     area = 0.5 * np.sum(v[:, 0] * edge[:, 1] - v[:, 1] * edge[:, 0])
     if area <= 0.0:
         raise ValueError(
