@@ -1,0 +1,53 @@
+"""baselines.evaluate: one carrying run through the command line, with its plots and video."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from baselines import walk
+from baselines.evaluate import run_carry
+
+
+def test_run_stops_at_the_first_fall_or_instability():
+    # an absurd push ends the run early, reported, never as an exception
+    result = run_carry(duration=1.0, seed=0, push_force=2e4)
+    assert result["fell"] or result["unstable"]
+    assert result["sim_s"] < 1.0
+    assert result["controller_us_per_step"] > 0
+
+
+def test_bad_arguments_are_explained():
+    with pytest.raises(ValueError, match="duration must be a positive number of seconds"):
+        run_carry(duration=0.0)
+    with pytest.raises(ValueError, match="controller must be one of"):
+        run_carry(controller="master_slave")
+
+
+@pytest.mark.skipif(walk._probe_gl("egl") is not None, reason="no EGL offscreen rendering here")
+def test_command_line_writes_json_plots_and_video(tmp_path):
+    path = tmp_path / "carry.gif"
+    done = subprocess.run(
+        [
+            *(sys.executable, "-m", "baselines.evaluate", "--duration", "0.4", "--seed", "1"),
+            *("--json", str(tmp_path / "r.json"), "--plot", str(tmp_path / "plots")),
+            *("--video", str(path)),
+        ],
+        env={**os.environ, "MUJOCO_GL": "egl"},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert path.stat().st_size > 1000
+    result = json.loads((tmp_path / "r.json").read_text())
+    assert result["sim_s"] == pytest.approx(0.4) and not result["fell"]
+    names = sorted(p.name for p in (tmp_path / "plots").iterdir())
+    assert names == [
+        "internal_wrench_symmetry.png",
+        "object_path_symmetry.png",
+        "zmp_x_symmetry_robot0.png",
+        "zmp_x_symmetry_robot1.png",
+    ]
