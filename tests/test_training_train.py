@@ -85,6 +85,12 @@ def test_resolved_config_holds_the_overrides(run):
     assert config["zero_init_action"] is True
 
 
+def test_a_checkpoint_loads_with_its_run_configuration_and_normaliser(run):
+    model, config, normalizer = load_run(run / "checkpoints" / "ppo_64_steps.zip")
+    assert model.num_timesteps == 64 and config["args"]["seed"] == 3
+    assert normalizer is not None and normalizer.obs_rms.count > 1
+
+
 def test_normalizer_lies_beside_each_model():
     assert normalizer_path("r/model.zip").as_posix() == "r/model.vecnormalize.pkl"
     assert normalizer_path("r/best_model.zip").as_posix() == "r/best_model.vecnormalize.pkl"

@@ -123,7 +123,8 @@ def run_episode(
 
 
 def load_run(model_path: str | Path):
-    """The saved PPO model, the resolved configuration (``config.yaml`` beside it) and the
+    """The saved PPO model, the resolved configuration (``config.yaml`` beside it, or beside
+    ``checkpoints/`` for a checkpoint) and the
     observation normaliser the model was trained with (its ``VecNormalize`` statistics, see
     :func:`training.train.normalizer_path`; None when it was trained without one)."""
     import pickle
@@ -136,6 +137,8 @@ def load_run(model_path: str | Path):
     if not model_path.is_file():
         raise FileNotFoundError(f"no model at {model_path}; pass the model.zip that training wrote")
     config_path = model_path.parent / "config.yaml"
+    if not config_path.is_file() and model_path.parent.name == "checkpoints":
+        config_path = model_path.parent.parent / "config.yaml"  # a checkpoint of a run
     if not config_path.is_file():
         raise FileNotFoundError(
             f"no config.yaml beside {model_path}; evaluate needs the resolved training "
@@ -261,14 +264,14 @@ def plot_learning_curve(evaluations: list[dict], path: str | Path) -> Path:
 
     if not evaluations:
         raise ValueError("evaluations is empty: the run made no periodic evaluation")
-    steps = [row["timesteps"] for row in evaluations]
+    steps = [row["timesteps"] / 1000 for row in evaluations]
     fig, axes = plt.subplots(1, len(_CURVE_KEYS), figsize=(3.2 * len(_CURVE_KEYS), 3))
     for ax, (key, title) in zip(axes, _CURVE_KEYS, strict=True):
         values = [np.nan if row.get(key) is None else row[key] for row in evaluations]
         ax.plot(steps, values, "o-", color="C0", markersize=3)
         ax.axhline(values[0], color="C1", linestyle="--", linewidth=1, label="start")
         ax.set_title(title, fontsize=9)
-        ax.set_xlabel("agent steps", fontsize=8)
+        ax.set_xlabel("agent steps [×1000]", fontsize=8)
         ax.tick_params(labelsize=7)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
