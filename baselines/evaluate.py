@@ -107,7 +107,6 @@ def run_carry(
             break
     wall = time.perf_counter() - wall0
     metrics = episode_metrics(core, log, spike_threshold, record)
-    periods = core.profile.periods + (log.records[-1].unstable is not None)
     result = {
         "robots": n_robots,
         "controller": controller,
@@ -123,7 +122,7 @@ def run_carry(
         },
         "wall_s": wall,
         "real_time_factor": metrics["sim_s"] / wall if wall > 0 else None,
-        "controller_us_per_step": 1e6 * core.profile.totals["controller"] / periods,
+        "controller_us_per_step": 1e6 * core.profile.totals["controller"] / len(log.records),
         **metrics,
     }
     if record:

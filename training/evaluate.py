@@ -314,8 +314,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.plot:
         plot(comparison, args.plot)
         history = Path(args.model).parent / "evaluations.json"
-        if history.is_file() and json.loads(history.read_text()):
-            plot_learning_curve(json.loads(history.read_text()), Path(args.plot) / "learning.png")
+        evaluations = json.loads(history.read_text()) if history.is_file() else []
+        if evaluations:
+            plot_learning_curve(evaluations, Path(args.plot) / "learning.png")
     if args.video:
         run_episode(
             env_kwargs,

@@ -215,16 +215,18 @@ def _ppo_kwargs(ppo: dict) -> dict:
     return kwargs
 
 
+def _save(model, path: Path) -> None:
+    """``model`` to ``path`` (a .zip) and its ``VecNormalize`` statistics, if any, beside it."""
+    model.save(path)
+    normalizer = model.get_vec_normalize_env()
+    if normalizer is not None:
+        normalizer.save(str(normalizer_path(path)))
+
+
 def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents: int):
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
     from training.evaluate import policy_function, run_episode
-
-    def save(model, name: str) -> None:
-        model.save(out / f"{name}.zip")
-        normalizer = model.get_vec_normalize_env()
-        if normalizer is not None:
-            normalizer.save(str(normalizer_path(out / f"{name}.zip")))
 
     class Throughput(BaseCallback):
         """Environment steps per second, overall and while collecting rollouts."""
@@ -312,7 +314,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
             (out / "evaluations.json").write_text(json.dumps(self.history, indent=2))
             if row["return_mean"] > self.best:
                 self.best = row["return_mean"]
-                save(self.model, "best_model")
+                _save(self.model, out / "best_model.zip")
 
     checkpoint = CheckpointCallback(
         save_freq=max(int(entry["checkpoint_every"]) // num_envs, 1),
@@ -320,7 +322,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
         name_prefix="ppo",
         save_vecnormalize=True,
     )
-    return Throughput(), CarryEval(), checkpoint, save
+    return Throughput(), CarryEval(), checkpoint
 
 
 def train(args: TrainArgs) -> dict:
@@ -389,7 +391,7 @@ def train(args: TrainArgs) -> dict:
         if entry["zero_init_action"]:
             torch.nn.init.zeros_(model.policy.action_net.weight)
             torch.nn.init.zeros_(model.policy.action_net.bias)
-        throughput, evaluation, checkpoint, save = _callbacks(
+        throughput, evaluation, checkpoint = _callbacks(
             out, entry, env_kwargs, venv.num_envs, args.robots
         )
         wall0 = time.perf_counter()
@@ -399,7 +401,7 @@ def train(args: TrainArgs) -> dict:
             progress_bar=args.progress_bar,
         )
         wall = time.perf_counter() - wall0
-        save(model, "model")
+        _save(model, out / "model.zip")
     finally:
         venv.close()
     summary = {
