@@ -18,7 +18,7 @@ assumes) times a uniform factor in [0.9, 1.1], and a horizontal push of ``--push
 (default 20 N) for 0.1 s on the object in a random direction at a random time in the middle
 third of the run.
 
-Metrics (DESIGN.md; :func:`coop_envs.envs.episode.episode_metrics` from every control period of
+Metrics (docs/design.md; :func:`coop_envs.envs.episode.episode_metrics` from every control period of
 :class:`coop_envs.envs.core.CarryCore`, the environment's core with no residual):
 
 * per robot: ``fell``, ``time_of_fall_s``, ``zmp_margin_min_m``, ``zmp_margin_mean_m`` — the

@@ -9,7 +9,8 @@ The scene is ``SceneConfig(n_robots=1, with_object=False)`` (HRP-2 class, physic
 period 5 ms, stiff floor). The robot starts in the ``stand`` keyframe and is controlled by
 :class:`~coop_envs.controllers.walking.WalkingController`, which sees only its own sensors: each
 period the read-out is averaged over the physics substeps (a single sample aliases the contact
-forces, DESIGN.md). The command is zero for ``--stand-time`` seconds, then ``(speed, turn-rate)``.
+forces, docs/design.md). The command is zero for ``--stand-time`` seconds, then
+``(speed, turn-rate)``.
 
 Perturbations set by ``--seed`` (documented sizes, which the controller is meant to survive):
 

@@ -1,6 +1,6 @@
 """coop_envs: humanoid robots grasping one object and carrying it together.
 
-Layers (see ``DESIGN.md``): :mod:`coop_envs.spatial` (rigid-body algebra),
+Layers (see ``docs/design.md``): :mod:`coop_envs.spatial` (rigid-body algebra),
 :mod:`coop_envs.grasp` (multifinger grasp analysis, §6.2), :mod:`coop_envs.cooperation`
 (multi-arm statics and hybrid position/force control, §6.3), :mod:`coop_envs.walking`
 (ZMP preview control and footstep planning, §6.4.1), :mod:`coop_envs.robot` (the humanoid

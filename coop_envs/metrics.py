@@ -1,4 +1,5 @@
-"""The metrics of ``DESIGN.md``, computed in one place for baselines, rewards, benchmarks and tests.
+"""The metrics of ``docs/design.md``, computed in one place for baselines, rewards, benchmarks
+and tests.
 
 * **Fall**: base height below a fraction of nominal, or torso tilt beyond a limit.
 * **ZMP margin**: signed distance from the measured ZMP to the boundary of the current support
@@ -31,7 +32,7 @@ __all__ = [
 
 @dataclass(frozen=True)
 class FallCriterion:
-    """When a humanoid counts as fallen (DESIGN.md "Fall").
+    """When a humanoid counts as fallen (docs/design.md "Fall").
 
     Attributes:
         height_fraction: fallen when the base height drops below this fraction of its nominal
@@ -90,7 +91,7 @@ def zmp_margin_stats(margins) -> ZmpMarginStats:
 
 @dataclass(frozen=True)
 class InternalWrenchStats:
-    """Episode summary of an internal-wrench error (DESIGN.md "Internal wrench")."""
+    """Episode summary of an internal-wrench error (docs/design.md "Internal wrench")."""
 
     peak_N: float
     rms_N: float

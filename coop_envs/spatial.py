@@ -1,6 +1,6 @@
 """Rigid-body spatial algebra: SO(3) exp/log, 6D small displacements, twist and wrench transforms.
 
-Conventions (``DESIGN.md``): a twist is ``V = [v; ω]`` and a wrench ``F = [f; m]`` (linear part
+Conventions (``docs/design.md``): a twist is ``V = [v; ω]`` and a wrench ``F = [f; m]`` (linear part
 first), a small displacement is ``δX = [δr; δφ]``; all quantities are SI.
 
 Equations from the reference chapter:

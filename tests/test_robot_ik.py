@@ -48,7 +48,7 @@ def _chain(joints, inner: str) -> str:
 
 
 def humanoid_mjcf(ball_head: bool = False) -> str:
-    """An HRP-2-proportioned humanoid (DESIGN.md): 6-DoF legs, chest 2, head 2, 7-DoF arms.
+    """An HRP-2-proportioned humanoid (docs/design.md): 6-DoF legs, chest 2, head 2, 7-DoF arms.
 
     ``ball_head`` replaces the head's two hinges by a ball joint (nq 4, nv 3) and makes the
     chest yaw unlimited, to exercise joints without a box limit.
@@ -131,7 +131,7 @@ def _set(model, q, values: dict[str, float]) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def half_sitting(model) -> np.ndarray:
-    """Knees bent as HRP-2's half-sitting posture (DESIGN.md), arms forward, elbows bent."""
+    """Knees bent as HRP-2's half-sitting posture (docs/design.md), arms forward, elbows bent."""
     values = {}
     for side in "lr":
         values |= {
@@ -378,7 +378,8 @@ def test_world_frame_targets_give_the_same_solution(model, ik, half_sitting):
 
 def test_two_warm_started_iterations_track_a_control_step(model, ik, half_sitting):
     """A 5 ms step of the references (CoM 0.5 mm, swing foot 2 mm, hands 1 mm): two
-    Gauss–Newton iterations leave an error far below it, as in the DESIGN.md feasibility study."""
+    Gauss–Newton iterations leave an error far below it, as in the walking feasibility study of
+    docs/design.md."""
     targets = _targets_at(model, half_sitting, "left")
     offset = np.array([0.0005, -0.0003, 0.0002])
     moved = IKTargets(

@@ -128,7 +128,7 @@ def test_height_mass_and_half_sitting(name, height):
         site = data.site(C.SOLE_SITES[side])
         assert site.xpos[2] == pytest.approx(0.0, abs=1e-6)
         np.testing.assert_allclose(site.xmat.reshape(3, 3), np.eye(3), atol=1e-6)
-    if name == "hrp2_like":  # DESIGN.md: waist ≈ 0.65 m in the half-sitting posture
+    if name == "hrp2_like":  # docs/design.md: waist ≈ 0.65 m in the half-sitting posture
         assert data.qpos[2] == pytest.approx(0.65, abs=0.01)
 
 

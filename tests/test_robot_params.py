@@ -1,4 +1,4 @@
-"""Tests of coop_envs.robot.params: figures of DESIGN.md, validation, mirrored postures."""
+"""Tests of coop_envs.robot.params: figures of docs/design.md, validation, mirrored postures."""
 
 import math
 from dataclasses import replace
@@ -11,7 +11,7 @@ from coop_envs.robot.params import HOAP2_PARAMS, HRP2_PARAMS, InvalidParamsError
 
 
 def test_hrp2_mass_matches_the_figures():
-    # DESIGN.md: waist 15.0, chest 12.3, head 1.4, per leg 8.1 (sum of the parts 8.15),
+    # docs/design.md: waist 15.0, chest 12.3, head 1.4, per leg 8.1 (sum of the parts 8.15),
     # per arm 5.6 (sum of the parts 5.5)
     p = HRP2_PARAMS
     assert p.mass_waist == 15.0

@@ -1,4 +1,4 @@
-"""Controllers of one or several humanoids (layer 4 of DESIGN.md).
+"""Controllers of one or several humanoids (layer 4 of docs/design.md).
 
 * :mod:`~coop_envs.controllers.walking`: the per-robot closed-loop walking controller (footstep
   planner, ZMP preview control, whole-body IK (6.89), inverse-dynamics torque feed-forward, DCM

@@ -28,7 +28,7 @@ with E^# the load-sharing inverse (6.48) and F^A,des the object's weight (plus M
 given), each mapped back to its hand frame; the walking controllers use them in their inverse
 dynamics.
 
-Frames: all poses in {W}. Arms are ordered robot by robot, right then left (DESIGN.md).
+Frames: all poses in {W}. Arms are ordered robot by robot, right then left (docs/design.md).
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ joint-servo commands (:class:`WalkingOutput`: q_des, q̇_des, τ_ff), in this or
    ``Δθ̇ = (τ_meas − τ_des)/D − Δθ/T_d`` (ground torques on the foot at the F/T frame).
 6. **Torque feed-forward**: ``τ_ff`` from inverse dynamics at ``(q_ref, v_ref, a_ref)`` with the
    ground wrench ``f = m (c̈_ref − g)`` (minus the hand wrenches, if given) split between the soles
-   by ``p_d``, each foot's part acting at its CoP (DESIGN.md, feasibility study, item 1).
+   by ``p_d``, each foot's part acting at its CoP (docs/design.md, feasibility study, item 1).
 
 Frames: {W} world, z up, ground plane z = 0; feet are planar poses ``[x, y, ψ]`` of the sole
 centres, rows right, left (:class:`~coop_envs.walking.footsteps.Foot`).

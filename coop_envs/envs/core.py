@@ -11,7 +11,7 @@ control period (:meth:`CarryCore.control_step`) in the order of
 3. ``n_substeps`` physics steps, the read-out summed and averaged;
 4. instability check (NaN/inf in qpos/qacc, MuJoCo's bad-qacc/qpos/qvel/ctrl warnings:
    MuJoCo otherwise resets silently);
-5. the metrics of DESIGN.md from :mod:`coop_envs.metrics` and :mod:`coop_envs.walking.support`:
+5. the metrics of docs/design.md from :mod:`coop_envs.metrics` and :mod:`coop_envs.walking.support`:
    the measured internal wrenches F^I (hand wrenches mapped to O with the true poses, (6.38),
    split with the team basis, (6.65)), each robot's ZMP margin, falls.
 

@@ -2,7 +2,7 @@
 
 One definition serves the analytic baselines (:func:`baselines.evaluate.run_carry`) and the
 evaluation of trained policies (:func:`training.evaluate.run_episode`), so that their tables
-compare like with like. The metrics are DESIGN.md's, computed from every control period (not
+compare like with like. The metrics are docs/design.md's, computed from every control period (not
 only every decision step):
 
 - per robot: ``fell``, ``time_of_fall_s``, ``zmp_margin_min_m`` / ``zmp_margin_mean_m``

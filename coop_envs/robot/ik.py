@@ -48,7 +48,7 @@ task gradient (in the range of Jᵀ) and the posture gradient (in the null space
 separately. The damping λ vanishes at the fixed point as well, so iterating (:meth:`solve`)
 converges to the targets when they are reachable and to a constrained local minimum of
 ``‖W δX‖`` (a KKT point of the limits) when they are not. :meth:`step` performs a fixed number of
-warm-started iterations per control step (two in the feasibility study of DESIGN.md).
+warm-started iterations per control step (two in the feasibility study of docs/design.md).
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 One frozen dataclass holds every number the MJCF generator (:mod:`coop_envs.robot.mjcf`) uses:
 link lengths, link masses, sole size, joint ranges, drive armature and damping, servo gains and
-the half-sitting posture. Figures come from ``DESIGN.md`` ("Reference robots"); where a figure is
-not published the value is a plausible choice and is marked so in the field's comment.
+the half-sitting posture. Figures come from ``docs/design.md`` ("Reference robots"); where a
+figure is not published the value is a plausible choice and is marked so in the field's comment.
 
 Kinematic structure (28 actuated joints, :data:`coop_envs.robot.constants.ACTUATED_JOINTS`):
 waist (free-floating base) → per leg hip yaw/roll/pitch, knee, ankle pitch/roll → foot (ankle
@@ -363,7 +363,7 @@ def _hoap2_params() -> HumanoidParams:
             )
         }
     )
-    # HOAP-2 figures (DESIGN.md)
+    # HOAP-2 figures (docs/design.md)
     values.update(
         hip_offset_y=0.039 - p.hip_lateral_offset * s_l,
         hip_lateral_offset=p.hip_lateral_offset * s_l,

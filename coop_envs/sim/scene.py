@@ -49,7 +49,7 @@ _GRAVITY = 9.81
 
 # Per robot model: object (x length between the palms, z height, mass per carrying robot [kg],
 # y margin beyond the outer hands [m]) and the y distance between the two pairs of "two_pairs"
-# [m]. Chosen values: the chapter's object for the HRP-2 study is not published (DESIGN.md);
+# [m]. Chosen values: the chapter's object for the HRP-2 study is not published (docs/design.md);
 # 2.5 kg per HRP-2 keeps the step load of the grasp keyframe well inside the soles (one robot
 # tips over with 5 kg held 0.37 m in front of its waist); the HOAP-2 mass is §6.5's M_O = 0.5 kg.
 _OBJECT_DEFAULTS = {
@@ -100,7 +100,7 @@ class SceneConfig:
         timestep: physics step [s].
         control_period: controller period [s], an integer multiple of ``timestep``.
         floor_solref: contact (time constant [s], damping ratio) of the floor; stiff by default,
-            see the feasibility study in DESIGN.md.
+            see the feasibility study in docs/design.md.
         weld_solref: (time constant [s], damping ratio) of the grasp welds.
     """
 

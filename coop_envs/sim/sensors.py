@@ -176,7 +176,7 @@ class SensorReadout:
         """Advance ``n_substeps`` physics steps and return the read-out averaged over them.
 
         What a controller running once per control period should see: a single sample of the
-        contact and F/T forces aliases badly (DESIGN.md).
+        contact and F/T forces aliases badly (docs/design.md).
         """
         total = None
         for _ in range(n_substeps):

@@ -1,4 +1,4 @@
-"""Walking machinery as pure math (layer 2 of DESIGN.md): ZMP preview control (Kajita 2003),
+"""Walking machinery as pure math (layer 2 of docs/design.md): ZMP preview control (Kajita 2003),
 footsteps and their ZMP reference, swing-foot trajectories, the support polygon and ZMP margin,
 the on-line footstep planner of §6.4.1, the leader–follower step law (6.90), and the walking
 pattern generator that ties them together each control period."""

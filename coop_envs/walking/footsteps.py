@@ -2,7 +2,7 @@
 
 Planar conventions: a foot pose is ``[x, y, ψ]`` of the sole centre on flat ground (z = 0) in
 {W} [m, m, rad]; arrays of both feet are ``(2, 3)`` with row ``Foot.RIGHT`` = 0 and row
-``Foot.LEFT`` = 1 (the arm order of DESIGN.md: right first).
+``Foot.LEFT`` = 1 (the arm order of docs/design.md: right first).
 
 A step is a double-support phase, in which the ZMP moves from where it was to the centre of the
 stance sole, followed by a single-support phase, in which the ZMP stays at the stance sole centre

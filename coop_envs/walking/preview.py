@@ -50,7 +50,7 @@ class PreviewConfig:
 
     Attributes:
         com_height: z_c, the CoM height above the soles [m] (HRP-2 half-sitting ≈ 0.81; the
-            feasibility study of DESIGN.md used 0.73 with bent knees).
+            feasibility study of docs/design.md used 0.73 with bent knees).
         period: the control period T [s] (jrl-walkgen: 5 ms).
         horizon: the number N of previewed samples (320 × 5 ms = 1.6 s).
         error_weight: Qe, weight of the squared ZMP error [1/m²].

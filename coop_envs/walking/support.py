@@ -1,4 +1,4 @@
-"""Support polygon of rectangular soles and the ZMP margin of DESIGN.md.
+"""Support polygon of rectangular soles and the ZMP margin of docs/design.md.
 
 The support polygon is the convex hull of the soles in contact (single support: one rectangle;
 double support: the hull of both). The ZMP margin is the signed distance from a point to the
