@@ -1,0 +1,47 @@
+"""The code is held to the golden trajectories of ``tests/golden/trajectories.npz``.
+
+They were recorded (``python -m tests.golden.record``) on the commit before the controller's
+hot path was restructured for speed; every restructuring since must reproduce them bit for
+bit: same object poses, internal wrenches, joint positions, ZMP margins and metrics of the
+analytic controllers (2 and 4 humanoids, all three controllers, 3 s), and the same
+observations and rewards of the environment under random residual actions.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from golden import record as golden
+
+GOLDEN = dict(np.load(golden.PATH))
+
+
+def _assert_same(name: str, got: np.ndarray) -> None:
+    expected = GOLDEN[name]
+    assert got.shape == expected.shape, f"{name}: shape {got.shape}, golden {expected.shape}"
+    if not np.array_equal(got, expected, equal_nan=True):
+        diff = np.abs(np.nan_to_num(got - expected))
+        first = np.argwhere(diff > 0)[0]
+        raise AssertionError(
+            f"{name} differs from the golden run: max |Δ| = {diff.max():.3g}, first at index "
+            f"{tuple(first)}"
+        )
+
+
+@pytest.mark.parametrize("controller", golden.CONTROLLERS)
+@pytest.mark.parametrize("n_robots", golden.TEAMS)
+def test_core_reproduces_golden_trajectory(n_robots, controller):
+    result = golden.record_core(n_robots, controller)
+    prefix = f"core/{n_robots}r/{controller}"
+    for name in ("object", "internal", "qpos", "margins"):
+        _assert_same(f"{prefix}/{name}", result[name])
+    assert json.loads(str(result["metrics"])) == json.loads(str(GOLDEN[f"{prefix}/metrics"]))
+
+
+@pytest.mark.parametrize("n_robots", golden.TEAMS)
+def test_env_reproduces_golden_observations_and_rewards(n_robots):
+    result = golden.record_env(n_robots)
+    for name in ("observations", "rewards"):
+        _assert_same(f"env/{n_robots}r/{name}", result[name])
