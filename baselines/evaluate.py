@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from baselines.video import make_renderer, render_frame, write_video
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
 from coop_envs.envs.config import EnvConfig
 from coop_envs.envs.core import CarryCore
@@ -96,13 +97,13 @@ def run_carry(
     log = EpisodeLog(core)
     core.reset(np.random.default_rng(seed))
     period = env_config.control_period
-    renderer = _make_renderer(core.model) if video else None
+    renderer = make_renderer(core.model) if video else None
     frames = []
     wall0 = time.perf_counter()
     for k in range(round(duration / period)):
         record_k = core.control_step()
         if renderer is not None and k % 7 == 0:
-            frames.append(_render(renderer, core.data, core.object_body))
+            frames.append(render_frame(renderer, core.data, core.object_body))
         if record_k.unstable is not None or record_k.fell.any():
             break
     wall = time.perf_counter() - wall0
@@ -130,22 +131,8 @@ def run_carry(
             [r.diagnostics.wrench_internal for r in log.records]
         )
     if renderer is not None:
-        from baselines.walk import _write_video
-
-        _write_video(video, frames, 1.0 / (7 * period))
+        write_video(video, frames, 1.0 / (7 * period))
     return result
-
-
-def _make_renderer(model):
-    from baselines.walk import _make_renderer as make
-
-    return make(model)
-
-
-def _render(renderer, data, body):
-    from baselines.walk import _render as render
-
-    return render(renderer, data, body)
 
 
 def without_series(result: dict) -> dict:

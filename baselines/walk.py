@@ -52,7 +52,6 @@ import argparse
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -63,6 +62,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco
 import numpy as np
 
+from baselines.video import VideoUnavailableError, make_renderer, render_frame, write_video
 from coop_envs.controllers.walking import (
     WalkingCommand,
     WalkingController,
@@ -76,7 +76,7 @@ from coop_envs.sim.sensors import SensorReading, SensorReadout
 from coop_envs.sim.stability import unstable_reason
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
 
-__all__ = ["VideoUnavailableError", "apply_command", "main", "run_walk", "sole_poses"]
+__all__ = ["apply_command", "main", "run_walk", "sole_poses", "to_jsonable"]
 
 JSON_KEYS = (
     "fell",
@@ -96,10 +96,6 @@ JSON_KEYS = (
     "controller_us_per_step",
     "controller_us_breakdown",
 )
-
-
-class VideoUnavailableError(RuntimeError):
-    """No OpenGL backend for offscreen rendering (MUJOCO_GL=egl or osmesa)."""
 
 
 def apply_command(scene: Scene, data: mujoco.MjData, robot: int, output) -> None:
@@ -193,7 +189,7 @@ def run_walk(
     fall = FallCriterion()
     nominal_height = float(data.xpos[index.waist_body, 2])
     sole = SoleGeometry(*(2 * scene.model.geom_size[index.sole_geoms[0], :2]))
-    renderer = _make_renderer(model) if video else None
+    renderer = make_renderer(model) if video else None
     frames = []
 
     series = {k: [] for k in ("t", "zmp_planned", "zmp_desired", "zmp_measured", "com", "margin")}
@@ -267,7 +263,7 @@ def run_walk(
             if diag.touchdown:
                 series["touchdowns"].append(feet)
         if renderer is not None and k % 7 == 0:  # ≈ 28.6 fps of 5 ms periods
-            frames.append(_render(renderer, data, index.waist_body))
+            frames.append(render_frame(renderer, data, index.waist_body))
     wall = time.perf_counter() - wall0
     sim_s = k_done * period
     commanded_time = max(0.0, sim_s - stand_time)
@@ -323,101 +319,15 @@ def run_walk(
         result["series"] = {k: np.asarray(v) for k, v in series.items()}
         result["sole"] = (sole.length, sole.width)
     if renderer is not None:
-        _write_video(video, frames, 1.0 / (7 * period))
+        write_video(video, frames, 1.0 / (7 * period))
     return result
 
 
-def _gl_backend() -> str:
-    """The OpenGL backend this process's mujoco chose at import (from MUJOCO_GL then)."""
-    try:
-        from mujoco.rendering.classic import gl_context
-    except ImportError:
-        return ""
-    return str(getattr(gl_context, "_MUJOCO_GL", ""))
-
-
-def _probe_gl(backend: str) -> str | None:
-    """None if an offscreen context of ``backend`` opens in a child process, else its error.
-
-    A failed context creation can abort the process that tries it, so it is tried apart first.
-    """
-    code = (
-        "import mujoco; r = mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'), 8, 8); "
-        "r.render(); r.close()"
-    )
-    env = {**os.environ, "MUJOCO_GL": backend}
-    try:
-        done = subprocess.run(
-            [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60
-        )
-    except subprocess.TimeoutExpired:
-        return "the probe timed out"
-    if done.returncode == 0:
-        return None
-    lines = (done.stderr or done.stdout).strip().splitlines()
-    return lines[-1] if lines else f"exit status {done.returncode}"
-
-
-def _make_renderer(model: mujoco.MjModel):
-    backend = _gl_backend()
-    if backend not in ("egl", "osmesa"):
-        raise VideoUnavailableError(
-            f"offscreen rendering needs MUJOCO_GL=egl or MUJOCO_GL=osmesa when mujoco is imported "
-            f"(this process has {backend or 'the default, glfw'!r}); set it in the environment "
-            "before starting Python, or drop --video"
-        )
-    problem = _probe_gl(backend)
-    if problem is not None:
-        raise VideoUnavailableError(
-            f"offscreen rendering with MUJOCO_GL={backend} is unavailable ({problem}); install "
-            "that library, try MUJOCO_GL=egl or MUJOCO_GL=osmesa, or drop --video"
-        )
-    return mujoco.Renderer(model, height=480, width=640)
-
-
-def _render(renderer, data: mujoco.MjData, body: int) -> np.ndarray:
-    camera = mujoco.MjvCamera()
-    camera.lookat[:] = data.xpos[body]
-    camera.distance = 3.0
-    camera.azimuth = 135.0
-    camera.elevation = -15.0
-    renderer.update_scene(data, camera)
-    return renderer.render().copy()
-
-
-def _write_video(path: str, frames: list, fps: float) -> None:
-    """Frames to ``path``: an animated GIF (matplotlib's Pillow writer), or MP4 with ffmpeg."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.animation as animation
-    import matplotlib.pyplot as plt
-
-    if not frames:
-        return
-    height, width = frames[0].shape[:2]
-    fig = plt.figure(figsize=(width / 100, height / 100), dpi=100)
-    ax = fig.add_axes([0, 0, 1, 1])
-    ax.axis("off")
-    image = ax.imshow(frames[0])
-
-    def update(i):
-        image.set_data(frames[i])
-        return (image,)
-
-    anim = animation.FuncAnimation(fig, update, frames=len(frames), blit=True)
-    writer = (
-        animation.FFMpegWriter(fps=fps)
-        if path.endswith(".mp4") and animation.writers.is_available("ffmpeg")
-        else animation.PillowWriter(fps=fps)
-    )
-    anim.save(path, writer=writer)
-    plt.close(fig)
-
-
-def _to_json(value):
+def to_jsonable(value):
+    """A :func:`run_walk` result as :func:`json.dumps` takes it: without the recorded
+    ``series`` and ``sole`` (at any depth), numpy scalars as Python numbers."""
     if isinstance(value, dict):
-        return {k: _to_json(v) for k, v in value.items() if k not in ("series", "sole")}
+        return {k: to_jsonable(v) for k, v in value.items() if k not in ("series", "sole")}
     if isinstance(value, (np.floating, np.integer)):
         return value.item()
     return value
@@ -454,13 +364,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 2
     args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(_to_json(result), indent=2) + "\n")
+    args.json.write_text(json.dumps(to_jsonable(result), indent=2) + "\n")
     if args.plot is not None:
         from baselines.plots import plot_walk
 
         plot_walk(result, args.plot)
     summary = {k: result[k] for k in ("fell", "distance_m", "zmp_margin_min_m", "real_time_factor")}
-    print(json.dumps(_to_json(summary)))
+    print(json.dumps(to_jsonable(summary)))
     return 0
 
 

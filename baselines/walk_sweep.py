@@ -15,7 +15,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from baselines.walk import _to_json, run_walk
+from baselines.walk import run_walk, to_jsonable
 
 __all__ = ["CASES", "main", "summarise"]
 
@@ -35,7 +35,7 @@ def _run(job):
     except Exception as error:  # one broken run is reported in the table, not lost with the rest
         return {"case": name, "seed": seed, "error": f"{type(error).__name__}: {error}"}
     result["case"] = name
-    return _to_json(result)
+    return to_jsonable(result)
 
 
 def summarise(results: list[dict]) -> str:

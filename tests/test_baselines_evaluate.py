@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from baselines import walk
+from baselines import video
 from baselines.evaluate import run_carry
 
 
@@ -26,7 +26,7 @@ def test_bad_arguments_are_explained():
         run_carry(controller="master_slave")
 
 
-@pytest.mark.skipif(walk._probe_gl("egl") is not None, reason="no EGL offscreen rendering here")
+@pytest.mark.skipif(video.probe_gl("egl") is not None, reason="no EGL offscreen rendering here")
 def test_command_line_writes_json_plots_and_video(tmp_path):
     path = tmp_path / "carry.gif"
     done = subprocess.run(

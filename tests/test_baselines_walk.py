@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from baselines import walk
+from baselines import video, walk
 from baselines.walk_sweep import summarise
 from coop_envs.controllers.walking import WalkingOutput
 from coop_envs.sim.scene import Scene, SceneConfig
@@ -70,15 +70,15 @@ def test_instability_is_reported_not_raised():
 
 
 def test_video_without_a_backend_fails_clearly(tmp_path, monkeypatch):
-    monkeypatch.setattr(walk, "_gl_backend", lambda: "glfw")
-    with pytest.raises(walk.VideoUnavailableError) as err:
-        walk._make_renderer(None)
+    monkeypatch.setattr(video, "gl_backend", lambda: "glfw")
+    with pytest.raises(video.VideoUnavailableError) as err:
+        video.make_renderer(None)
     assert "needs MUJOCO_GL=egl or MUJOCO_GL=osmesa" in str(err.value)
     code = walk.main(["--duration", "0.05", "--json", str(tmp_path / "r.json"), "--video", "v.gif"])
     assert code == 2
 
 
-@pytest.mark.skipif(walk._probe_gl("egl") is not None, reason="no EGL offscreen rendering here")
+@pytest.mark.skipif(video.probe_gl("egl") is not None, reason="no EGL offscreen rendering here")
 def test_video_renders_with_egl(tmp_path):
     path = tmp_path / "walk.gif"
     done = subprocess.run(

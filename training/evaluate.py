@@ -34,6 +34,7 @@ import numpy as np
 import yaml
 
 from baselines.evaluate import markdown_table, summary_row, to_json
+from baselines.video import write_video
 from coop_envs.carry_v0 import parallel_env
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
 
@@ -116,9 +117,7 @@ def run_episode(
         **metrics,
     }
     if video:
-        from baselines.walk import _write_video
-
-        _write_video(video, frames, 1.0 / cfg.decision_period)
+        write_video(video, frames, 1.0 / cfg.decision_period)
     return result
 
 

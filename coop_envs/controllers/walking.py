@@ -295,7 +295,7 @@ class WalkingDiagnostics(NamedTuple):
     com_velocity_estimated: np.ndarray  # (3,) [m/s]
     dcm_error: np.ndarray  # (2,) ξ − ξ_ref
     ankle_offsets: np.ndarray  # (2, 2) foot damping offsets [rad], rows right, left; pitch, roll
-    ik_error: float  # max |δX| of the IK [m or rad]
+    ik_error: float  # max |δX| of the IK at the input of its last update [m or rad]
     timings: ControllerTimings
 
 
@@ -712,7 +712,9 @@ class WalkingController:
             frame="world",
         )
         q_prev = self._q_ref
-        result = self.ik.step(q_prev, targets, iterations=int(cfg.ik_iterations))
+        result = self.ik.step(
+            q_prev, targets, iterations=int(cfg.ik_iterations), final_errors=False
+        )
         self._q_ref = result.q
         # the IK's integrate/SE3 round trips let the quaternion's norm drift by ~1e-9 per call
         self._q_ref[3:7] /= np.linalg.norm(self._q_ref[3:7])

@@ -488,8 +488,8 @@ class WholeBodyIK:
         swing foot, left and right hand positions; waist, swing foot, left and right hand
         rotations. CoM, waist and swing-foot targets are in {F_st}; a held hand's in the waist
         frame, other hands' in {F_st}.
+        The caller has run the kinematics at q (:meth:`_forward`).
         """
-        self._forward(q, with_jacobians=False)
         oMf = self.data.oMf
         stance_id = self._sole_ids[targets.stance]
         swing_id = self._sole_ids["right" if targets.stance == "left" else "left"]
@@ -518,11 +518,16 @@ class WholeBodyIK:
             position_des[2 + k], rotation_des[2 + k] = target.translation, target.rotation
         return stance_id, swing_id, position_des, rotation_des, hand_held
 
-    def _evaluate(self, q, references, with_jacobian: bool):
-        """Errors δX (24,) at q and, if asked, J = −∂δX/∂q (24, nv); see the module docstring."""
+    def _evaluate(self, q, references, with_jacobian: bool, forward: bool = True):
+        """Errors δX (24,) at q and, if asked, J = −∂δX/∂q (24, nv); see the module docstring.
+
+        ``forward`` False: the kinematics at q (with the Jacobians if asked) are already in
+        ``self.data``.
+        """
         stance_id, swing_id, position_des, rotation_des, hand_held = references
         model, data = self.model, self.data
-        self._forward(q, with_jacobian)
+        if forward:
+            self._forward(q, with_jacobian)
         frame_ids = (
             stance_id,
             self.frame_ids["waist"],
@@ -623,15 +628,23 @@ class WholeBodyIK:
             if reference_configuration is None
             else self._check_configuration(reference_configuration, "reference_configuration")
         )
+        self._forward(reference, with_jacobians=False)
         references = self._references(reference, self._check_targets(targets))
         errors, jacobian = self._evaluate(q, references, with_jacobian=True)
         return errors.copy(), jacobian.copy()
 
-    def step(self, q, targets: IKTargets, iterations: int = 2) -> IKResult:
-        """``iterations`` warm-started updates of (6.89) from ``q``: the per-control-step mode."""
+    def step(
+        self, q, targets: IKTargets, iterations: int = 2, final_errors: bool = True
+    ) -> IKResult:
+        """``iterations`` warm-started updates of (6.89) from ``q``: the per-control-step mode.
+
+        With ``final_errors`` False the result's ``errors`` are those at the input of the last
+        update instead of at the returned q, which saves one evaluation of the tasks (a control
+        loop that only logs them).
+        """
         if not isinstance(iterations, (int, np.integer)) or iterations < 1:
             raise ValueError(f"iterations must be a positive integer, got {iterations!r}")
-        return self._run(q, targets, int(iterations), tolerance=None)
+        return self._run(q, targets, int(iterations), tolerance=None, final_errors=final_errors)
 
     def solve(
         self, q, targets: IKTargets, max_iterations: int = 200, tolerance: float = 1e-9
@@ -655,20 +668,25 @@ class WholeBodyIK:
             raise TypeError(f"targets must be IKTargets, got {type(targets).__name__}")
         return targets
 
-    def _run(self, q, targets, iterations: int, tolerance: float | None) -> IKResult:
+    def _run(
+        self, q, targets, iterations: int, tolerance: float | None, final_errors: bool = True
+    ) -> IKResult:
         q = self._check_configuration(q)
-        references = self._references(q, self._check_targets(targets))
+        targets = self._check_targets(targets)
+        # one pass of the kinematics at the input serves the references and the first update
+        self._forward(q, with_jacobians=True)
+        references = self._references(q, targets)
         stance_id = references[0]
         stance_world = self.data.oMf[stance_id].copy()
         saturated = np.zeros(self.na, dtype=bool)
         done = 0
-        errors = None
+        errors = last_errors = None
         converged = False
         # With the posture regulariser on, solve() also waits for the null-space motion to settle.
         posture = self.posture_weight > 0.0
         step_size = np.inf
         for _ in range(iterations):
-            errors, jacobian = self._evaluate(q, references, with_jacobian=True)
+            errors, jacobian = self._evaluate(q, references, with_jacobian=True, forward=done > 0)
             if (
                 tolerance is not None
                 and np.abs(errors).max() <= tolerance
@@ -678,10 +696,13 @@ class WholeBodyIK:
                 break
             q, saturated, step_size = self._update(q, errors, jacobian)
             done += 1
-            errors = None
+            last_errors, errors = errors, None
             if tolerance is not None and step_size < _STALL_STEP:
                 break
-        if errors is None:
+        if errors is None and not final_errors:
+            errors = last_errors
+            pin.framesForwardKinematics(self.model, self.data, q)  # {F_st} at q, for the pin
+        elif errors is None:
             errors, _ = self._evaluate(q, references, with_jacobian=False)
             converged = tolerance is not None and np.abs(errors).max() <= tolerance
         return IKResult(
