@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-__all__ = ["plot_comparison", "plot_internal_wrench", "plot_run", "plot_zmp_x"]
+__all__ = ["plot_internal_wrench", "plot_object_path", "plot_run", "plot_zmp_x"]
 
 _COMPONENTS = ("f_x [N]", "f_y [N]", "f_z [N]", "m_x [N·m]", "m_y [N·m]", "m_z [N·m]")
 
@@ -115,28 +115,3 @@ def plot_run(result: dict, directory: str | Path) -> list[Path]:
     for robot in range(result["robots"]):
         written.append(plot_zmp_x(runs, out / f"zmp_x_{name}_robot{robot}.png", robot))
     return written
-
-
-def plot_comparison(
-    n_robots: int, seed: int, speed: float, duration: float, directory: str | Path, **kwargs
-) -> list[Path]:
-    """Run the three controllers on one seed and write the comparison plots."""
-    from baselines.evaluate import run_carry
-
-    out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
-    runs = {
-        c: run_carry(n_robots, c, speed, duration, seed, record=True, **kwargs)
-        for c in ("symmetry", "position_only", "leader_follower")
-    }
-    return [
-        plot_internal_wrench(
-            {k: runs[k] for k in ("position_only", "symmetry")},
-            out / f"fig6_25_internal_wrench_{n_robots}robots.png",
-        ),
-        plot_zmp_x(
-            {k: runs[k] for k in ("leader_follower", "symmetry")},
-            out / f"fig6_28_zmp_x_{n_robots}robots.png",
-        ),
-        plot_object_path(runs, out / f"object_path_{n_robots}robots.png"),
-    ]

@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_run, plot_zmp_x
 from baselines.video import make_renderer, render_frame, write_video
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
 from coop_envs.envs.config import EnvConfig
@@ -55,6 +56,7 @@ __all__ = [
     "compare",
     "main",
     "markdown_table",
+    "plot_comparison",
     "run_carry",
     "summary_row",
     "to_json",
@@ -230,6 +232,30 @@ def to_json(value):
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
+def plot_comparison(
+    n_robots: int, seed: int, speed: float, duration: float, directory: str | Path, **kwargs
+) -> list[Path]:
+    """Run the three controllers on one seed and write the comparison plots (Figs. 6.25 and 6.28
+    layouts of :mod:`baselines.carry_plots`, and the object path)."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = {
+        c: run_carry(n_robots, c, speed, duration, seed, record=True, **kwargs)
+        for c in ("symmetry", "position_only", "leader_follower")
+    }
+    return [
+        plot_internal_wrench(
+            {k: runs[k] for k in ("position_only", "symmetry")},
+            out / f"fig6_25_internal_wrench_{n_robots}robots.png",
+        ),
+        plot_zmp_x(
+            {k: runs[k] for k in ("leader_follower", "symmetry")},
+            out / f"fig6_28_zmp_x_{n_robots}robots.png",
+        ),
+        plot_object_path(runs, out / f"object_path_{n_robots}robots.png"),
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m baselines.evaluate", description=__doc__.split("\n\n")[0]
@@ -261,8 +287,6 @@ def main(argv: list[str] | None = None) -> int:
         if args.table:
             Path(args.table).write_text(table)
         if args.plot:
-            from baselines.carry_plots import plot_comparison
-
             plot_comparison(args.robots, seeds[0], args.speed, args.duration, args.plot, **common)
         return 0
     result = run_carry(
@@ -276,8 +300,6 @@ def main(argv: list[str] | None = None) -> int:
         **common,
     )
     if args.plot:
-        from baselines.carry_plots import plot_run
-
         plot_run(result, args.plot)
     Path(args.json).write_text(json.dumps(without_series(result), indent=2, default=to_json))
     summary = {

@@ -13,12 +13,12 @@ from stable_baselines3 import PPO
 
 from coop_envs.carry_v0 import parallel_env
 from training.evaluate import load_run, policy_function, run_episode
+from training.paths import normalizer_path
 from training.train import (
     TrainArgs,
     TrainConfigError,
     load_config,
     main,
-    normalizer_path,
     train,
 )
 from training.vec_env import ParallelEnvVecEnv

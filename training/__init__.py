@@ -9,4 +9,5 @@
 * :mod:`training.evaluate` — ``python -m training.evaluate``: a trained policy against the zero
   residual (the analytic controller) on the same seeds, with ``baselines.evaluate``'s metrics,
   markdown table and plots.
+* :mod:`training.paths` — where a run's files lie (the normaliser statistics beside a model).
 """

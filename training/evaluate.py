@@ -33,10 +33,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_zmp_x
 from baselines.evaluate import markdown_table, summary_row, to_json
 from baselines.video import write_video
 from coop_envs.carry_v0 import parallel_env
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
+from training.paths import normalizer_path
 
 __all__ = [
     "POLICIES",
@@ -125,12 +127,10 @@ def load_run(model_path: str | Path):
     """The saved PPO model, the resolved configuration (``config.yaml`` beside it, or beside
     ``checkpoints/`` for a checkpoint) and the
     observation normaliser the model was trained with (its ``VecNormalize`` statistics, see
-    :func:`training.train.normalizer_path`; None when it was trained without one)."""
+    :func:`training.paths.normalizer_path`; None when it was trained without one)."""
     import pickle
 
     from stable_baselines3 import PPO
-
-    from training.train import normalizer_path
 
     model_path = Path(model_path)
     if not model_path.is_file():
@@ -213,8 +213,6 @@ def plot(comparison: dict, directory: str | Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_zmp_x
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)

@@ -44,13 +44,17 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from coop_envs.carry_v0 import parallel_env
+from coop_envs.envs.config import EnvConfigError
+from training.evaluate import policy_function, run_episode
+from training.paths import normalizer_path
+
 __all__ = [
     "ENV_IDS",
     "TrainArgs",
     "TrainConfigError",
     "load_config",
     "main",
-    "normalizer_path",
     "train",
 ]
 
@@ -175,18 +179,6 @@ def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
     return entry
 
 
-def normalizer_path(model_path: str | Path) -> Path:
-    """Where the ``VecNormalize`` statistics of a saved model lie: ``NAME.vecnormalize.pkl``
-    beside ``NAME.zip``, or SB3's ``PREFIX_vecnormalize_N_steps.pkl`` beside a checkpoint
-    ``PREFIX_N_steps.zip``."""
-    model_path = Path(model_path)
-    stem = model_path.stem
-    parts = stem.rsplit("_", 2)
-    if len(parts) == 3 and parts[2] == "steps" and parts[1].isdigit():
-        return model_path.with_name(f"{parts[0]}_vecnormalize_{parts[1]}_steps.pkl")
-    return model_path.with_name(f"{stem}.vecnormalize.pkl")
-
-
 def _device(name: str) -> str:
     import torch
 
@@ -225,8 +217,6 @@ def _save(model, path: Path) -> None:
 
 def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents: int):
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
-
-    from training.evaluate import policy_function, run_episode
 
     class Throughput(BaseCallback):
         """Environment steps per second, overall and while collecting rollouts."""
@@ -333,8 +323,6 @@ def train(args: TrainArgs) -> dict:
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from coop_envs.carry_v0 import parallel_env
-    from coop_envs.envs.config import EnvConfigError
     from training.vec_env import ParallelEnvVecEnv
 
     entry = load_config(args.config, args.env, args.overrides)
