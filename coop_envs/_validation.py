@@ -2,16 +2,21 @@
 
 Every public function validates what it is given and raises a :class:`ValueError`
 subclass whose message says what was wrong and what would be right. The helpers here
-keep those messages uniform across modules.
+keep those messages uniform across modules. The per-period paths of the controllers build
+their own value objects with :func:`unchecked` instead: what they pass was computed by the
+controller itself, and validation belongs at the public boundary (docs/design.md, "Speed").
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["ShapeError", "as_array", "as_finite_array", "check_finite"]
+__all__ = ["ShapeError", "as_array", "as_finite_array", "check_finite", "unchecked"]
+
+_DEFAULTS: dict[type, tuple[dict, frozenset]] = {}
 
 
 class ShapeError(ValueError):
@@ -48,3 +53,29 @@ def check_finite(array: np.ndarray, name: str) -> np.ndarray:
 def as_finite_array(value, shape: Sequence[int | None], name: str) -> np.ndarray:
     """:func:`as_array` followed by :func:`check_finite`."""
     return check_finite(as_array(value, shape, name), name)
+
+
+def unchecked(cls, **values):
+    """An instance of the frozen dataclass ``cls`` with ``values`` taken as they are: no
+    ``__post_init__`` checks, no copies. Fields not given take their defaults.
+
+    For the control loop's own arrays, every period; the caller must not modify them while the
+    instance is in use.
+    """
+    known = _DEFAULTS.get(cls)
+    if known is None:
+        fields = dataclasses.fields(cls)
+        known = _DEFAULTS[cls] = (
+            {f.name: f.default for f in fields if f.default is not dataclasses.MISSING},
+            frozenset(f.name for f in fields),
+        )
+    defaults, names = known
+    if not names.issuperset(values):
+        raise TypeError(f"{cls.__name__} has no field {sorted(set(values) - names)}")
+    instance = object.__new__(cls)
+    setter = object.__setattr__
+    for name, value in defaults.items():
+        setter(instance, name, value)
+    for name, value in values.items():
+        setter(instance, name, value)
+    return instance

@@ -48,7 +48,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from coop_envs._validation import as_finite_array
+from coop_envs._validation import as_finite_array, unchecked
 from coop_envs.robot import constants as C
 from coop_envs.robot.ik import IKTargets, IKWeights, Pose, WholeBodyIK
 from coop_envs.robot.model import HumanoidModel
@@ -425,6 +425,10 @@ class WalkingController:
         self._data = model.model.createData()
         self._sole_ids = [model.frame_id(n) for n in _SOLES]
         self._ft_ids = [model.frame_id(n) for n in _ANKLE_FT]
+        # the inverse dynamics' contact frames, and the IK's sole frames (rows right, left)
+        self._hand_frames = list(model.wrench_frames([C.GRASP_SITES[s] for s in C.SIDES]))
+        self._sole_frames = model.wrench_frames(_SOLES)
+        self._ik_sole_ids = [self.ik.frame_ids[f"{s}_sole"] for s in C.SIDES]
         # d: height of the ankle F/T frame above the sole (both on the foot body)
         model.forward(model.q_half_sitting)
         self.ft_height = np.array(
@@ -647,11 +651,12 @@ class WalkingController:
         cfg = self.config
         t0 = time.perf_counter()
         command = WalkingCommand() if command is None else command
-        joint_pos = as_finite_array(reading.joint_pos, (_N,), "reading.joint_pos")
-        joint_vel = as_finite_array(reading.joint_vel, (_N,), "reading.joint_vel")
-        imu_quat = as_finite_array(reading.imu_quat, (4,), "reading.imu_quat")
-        imu_gyro = as_finite_array(reading.imu_gyro, (3,), "reading.imu_gyro")
-        ground_wrench = as_finite_array(reading.ground_wrench, (2, 6), "reading.ground_wrench")
+        # trusted: the read-out of our own sensors, checked for instability by the loop
+        joint_pos = reading.joint_pos
+        joint_vel = reading.joint_vel
+        imu_quat = reading.imu_quat
+        imu_gyro = reading.imu_gyro
+        ground_wrench = reading.ground_wrench
         if self._gait is None:
             self._start(reading, self.initial_feet)
         gait = self._gait
@@ -698,11 +703,14 @@ class WalkingController:
         # the other foot always tracks its planned pose (zero error in double support), so that
         # no drift of a held foot is released as a jump at lift-off
         other = sample.stance_foot.other
-        swing = Pose(sample.feet_position[other], sample.feet_rotation[other])
+        swing = unchecked(
+            Pose, position=sample.feet_position[other], rotation=sample.feet_rotation[other]
+        )
         right_hand = left_hand = None
         if command.hand_targets is not None:
             right_hand, left_hand = command.hand_targets
-        targets = IKTargets(
+        targets = unchecked(
+            IKTargets,
             stance=stance,
             com_position=com_target,
             waist_rotation=_yaw_rotation(heading),
@@ -726,27 +734,22 @@ class WalkingController:
 
         # torque feed-forward: ground wrench m (c̈ − g) split by p_d, at the feet's CoPs
         force = self.mass * np.array([*sample.com_acceleration[:2], _GRAVITY])
-        wrenches = {}
-        soles_ref = np.array(
-            [
-                self.ik.data.oMf[self.ik.frame_ids[r]].translation
-                for r in ("right_sole", "left_sole")
-            ]
-        )
+        frames, wrenches = [], []
+        ik_frames = self.ik.data.oMf
         if command.hand_wrenches is not None:
             force = force - command.hand_wrenches[:, :3].sum(axis=0)
-            wrenches[C.GRASP_SITES["right"]] = command.hand_wrenches[0]
-            wrenches[C.GRASP_SITES["left"]] = command.hand_wrenches[1]
-        ground = np.zeros((2, 6))
+            frames += self._hand_frames
+            wrenches += (command.hand_wrenches[0], command.hand_wrenches[1])
         for k in range(2):
             if alpha[k] <= 0.0:
                 continue
             f_k = alpha[k] * force
-            arm = np.array([cop[k, 0], cop[k, 1], 0.0]) - soles_ref[k]
-            ground[k, :3] = f_k
-            ground[k, 3:] = cross3(arm, f_k)
-            wrenches[_SOLES[k]] = ground[k]
-        tau = self.model.inverse_dynamics(result.q, v_ref, self._a_ref, wrenches)
+            arm = (
+                np.array([cop[k, 0], cop[k, 1], 0.0]) - ik_frames[self._ik_sole_ids[k]].translation
+            )
+            frames.append(self._sole_frames[k])
+            wrenches.append(np.concatenate([f_k, cross3(arm, f_k)]))
+        tau = self.model.inverse_dynamics_at(result.q, v_ref, self._a_ref, frames, wrenches)
         tau_ff = tau[_NV_ROOT:]
         t7 = time.perf_counter()
 

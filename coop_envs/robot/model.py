@@ -237,3 +237,31 @@ class HumanoidModel:
         # a passive force in MuJoCo (−damping · q̇) that the drives must overcome.
         tau[6:] += self.damping * v[6:]
         return tau
+
+    def wrench_frames(self, names) -> tuple[tuple[int, int], ...]:
+        """``(frame id, parent joint)`` of each frame name, for :meth:`inverse_dynamics_at`."""
+        return tuple(
+            (self.frame_id(n), self.model.frames[self.frame_id(n)].parentJoint) for n in names
+        )
+
+    def inverse_dynamics_at(self, q, v, a, frames, wrenches) -> np.ndarray:
+        """:meth:`inverse_dynamics` for a control loop: no checks, frames resolved beforehand.
+
+        Args:
+            q, v, a: (35,), (34,), (34,) as for :meth:`inverse_dynamics` (trusted).
+            frames: ``(frame id, parent joint)`` pairs from :meth:`wrench_frames`.
+            wrenches: one (6,) wrench ``[f; m]`` per frame, on the robot at the frame origin,
+                {W} axes [N, N·m].
+        """
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        fext = self._fext
+        for f in fext:
+            f.setZero()
+        for (frame_id, parent), w in zip(frames, wrenches, strict=True):
+            origin = pin.updateFramePlacement(model, data, frame_id).translation
+            world = pin.Force(w[:3], w[3:] + cross3(origin, w[:3]))
+            fext[parent] += data.oMi[parent].actInv(world)
+        tau = pin.rnea(model, data, q, v, a, fext).copy()
+        tau[6:] += self.damping * v[6:]
+        return tau
