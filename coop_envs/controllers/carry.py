@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from coop_envs._validation import as_finite_array
+from coop_envs._validation import as_finite_array, unchecked
 from coop_envs.controllers.leader_follower import (
     ArmDampingLaw,
     ArmImpedanceLaw,
@@ -354,10 +354,13 @@ class CarryController:
         return offset
 
     def _hand_pose(self, position, rotation, hand: int, residual: TeamResidual) -> Pose:
+        # unchecked: the law's own references (rotations kept orthonormal by construction)
         if residual.hand_offsets is None:
-            return Pose(position, rotation)
+            return unchecked(Pose, position=position, rotation=rotation)
         offset = residual.hand_offsets[hand]
-        return Pose(position + offset[:3], so3_exp(offset[3:]) @ rotation)
+        return unchecked(
+            Pose, position=position + offset[:3], rotation=so3_exp(offset[3:]) @ rotation
+        )
 
     @staticmethod
     def _offset_reference(reference: np.ndarray, i: int, residual: TeamResidual) -> np.ndarray:
@@ -378,9 +381,8 @@ class CarryController:
         if len(readings) != self.n:
             raise ValueError(f"expected {self.n} robot readings, got {len(readings)}")
         residual = self._check_residual(residual)
-        hand_wrenches = np.concatenate(
-            [as_finite_array(r.hand_wrench, (2, 6), "hand_wrench") for r in readings]
-        )  # (p, 6) hand on object, in {H_j}
+        # (p, 6) hand on object, in {H_j}; trusted: our own sensors' read-out
+        hand_wrenches = np.concatenate([r.hand_wrench for r in readings])
         t_next = self._time + self.period
         r_des = self.object_reference(t_next)
         if self.config.controller == "leader_follower":
@@ -424,7 +426,8 @@ class CarryController:
                     )
                     base_velocity = None
                     planner_reference = self._offset_reference(reference_pose, i, residual)
-                command = WalkingCommand(
+                command = unchecked(
+                    WalkingCommand,
                     base_velocity=base_velocity,
                     reference_pose=planner_reference,
                     hand_targets=(

@@ -225,6 +225,9 @@ class SymmetryLaw:
         positions = as_finite_array(hand_positions, (p, 3), "hand_positions")
         rotations = as_finite_array(hand_rotations, (p, 3, 3), "hand_rotations")
         wrenches = as_finite_array(hand_wrenches, (p, 6), "hand_wrenches")
+        return self._measure(positions, rotations, wrenches)
+
+    def _measure(self, positions, rotations, wrenches):
         tips, _ = self._tips(positions, rotations)
         centre = tips.mean(axis=0)  # the object's CoM as the hands see it
         wrench_object = wrenches_to_point(rotations, positions - centre, wrenches)  # (p, 6)
@@ -240,7 +243,8 @@ class SymmetryLaw:
         object_acceleration_desired=None,
         internal_setpoint_offset=None,
     ) -> SymmetryOutput:
-        """Advance one control period.
+        """Advance one control period. The arguments are trusted (the control loop's own
+        arrays: shapes and finiteness are the caller's to keep); :meth:`measure` checks them.
 
         Args:
             object_position_desired: r_O^des at the *next* control instant [m] (3,); tracking
@@ -254,9 +258,9 @@ class SymmetryLaw:
         if not self._ready:
             raise RuntimeError("call SymmetryLaw.reset(hand_positions, hand_rotations) first")
         cfg, p = self.config, self.p
-        r_des = as_finite_array(object_position_desired, (3,), "object_position_desired")
-        rot_des = check_rotation(object_rotation_desired, "object_rotation_desired")
-        applied, internal = self.measure(hand_positions, hand_rotations, hand_wrenches)
+        r_des = object_position_desired
+        rot_des = object_rotation_desired
+        applied, internal = self._measure(hand_positions, hand_rotations, hand_wrenches)
 
         tips, tip_rotations = self._tips(self._hand_positions, self._hand_rotations)
         tip_error = np.empty((p, 6))  # (6.83) per stick tip, angular part in {W}
@@ -265,9 +269,7 @@ class SymmetryLaw:
         displacement_ai = self.basis.displacement_ai(cfg.position_gain * tip_error.ravel())
         internal_desired = self.internal_desired
         if internal_setpoint_offset is not None:
-            internal_desired = internal_desired + as_finite_array(
-                internal_setpoint_offset, (6 * (p - 1),), "internal_setpoint_offset"
-            )
+            internal_desired = internal_desired + internal_setpoint_offset
         internal_error = internal - internal_desired
         if cfg.force_control:  # (6.85), (6.86): internal rows under force control
             displacement_ai[6:] = -self._force_gains * internal_error

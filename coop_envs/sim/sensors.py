@@ -145,6 +145,50 @@ class SensorReadout:
         self.ft_heights = -m.site_pos[np.stack([r.sole_sites for r in scene.robots])][
             ..., 2
         ]  # (n, 2)
+        # one flat row per robot holds a whole read-out, so that the substep average is one
+        # array sum: the direct channels (encoders, IMU), then the four wrench fields
+        self._direct = np.concatenate(
+            [self._joint_pos, self._joint_vel, self._imu_quat, self._imu_gyro, self._imu_acc],
+            axis=1,
+        )  # (n, 66)
+        self._n = len(prefixes)
+        self._width = self._direct.shape[1] + 4 * 12
+        self._sample = np.empty((self._n, self._width))
+
+    def _fill(self, data: mujoco.MjData, out: np.ndarray) -> np.ndarray:
+        """Write one read-out into the flat rows ``out`` (n, width); returns ``out``."""
+        s = data.sensordata
+        n, d = self._n, self._direct.shape[1]
+        np.take(s, self._direct, out=out[:, :d])
+        ft = -s[self._ft]  # (n, 4, 6): foot on leg (ankles), hand on arm (wrists)
+        rot = data.site_xmat[self._ft_sites].reshape(*self._ft_sites.shape, 3, 3)
+        gravity_site = np.einsum("nkji,j->nki", rot, self.gravity)  # (n, 4, 3) g in site axes
+        payload = ft - np.einsum("nkij,nkj->nki", self._payload_gravity, gravity_site)
+        hand = -np.einsum("nkij,nkj->nki", self._to_grasp, payload[:, 2:])
+        out[:, d : d + 24] = ft.reshape(n, 24)
+        out[:, d + 24 : d + 36] = payload[:, :2].reshape(n, 12)
+        out[:, d + 36 :] = hand.reshape(n, 12)
+        return out
+
+    def _reading(self, rows: np.ndarray) -> SensorReading:
+        """The :class:`SensorReading` whose fields are views of the flat rows (n, width)."""
+        n, d = self._n, self._direct.shape[1]
+        a = C.NUM_ACTUATED
+
+        def wrench(start: int) -> np.ndarray:
+            return rows[:, start : start + 12].reshape(n, 2, 6)
+
+        return SensorReading(
+            joint_pos=rows[:, :a],
+            joint_vel=rows[:, a : 2 * a],
+            imu_quat=rows[:, 2 * a : 2 * a + 4],
+            imu_gyro=rows[:, 2 * a + 4 : 2 * a + 7],
+            imu_acc=rows[:, 2 * a + 7 : d],
+            ankle_wrench=wrench(d),
+            wrist_wrench=wrench(d + 12),
+            ground_wrench=wrench(d + 24),
+            hand_wrench=wrench(d + 36),
+        )
 
     def read(self, data: mujoco.MjData) -> SensorReading:
         """Read every sensor of every robot.
@@ -154,23 +198,7 @@ class SensorReadout:
         ``mj_forward`` they match ``data.qpos``. The gravity compensation uses the current
         site orientations.
         """
-        s = data.sensordata
-        ft = -s[self._ft]  # (n, 4, 6): foot on leg (ankles), hand on arm (wrists)
-        rot = data.site_xmat[self._ft_sites].reshape(*self._ft_sites.shape, 3, 3)
-        gravity_site = np.einsum("nkji,j->nki", rot, self.gravity)  # (n, 4, 3) g in site axes
-        payload = ft - np.einsum("nkij,nkj->nki", self._payload_gravity, gravity_site)
-        hand = -np.einsum("nkij,nkj->nki", self._to_grasp, payload[:, 2:])
-        return SensorReading(
-            joint_pos=s[self._joint_pos],
-            joint_vel=s[self._joint_vel],
-            imu_quat=s[self._imu_quat],
-            imu_gyro=s[self._imu_gyro],
-            imu_acc=s[self._imu_acc],
-            ankle_wrench=ft[:, :2],
-            wrist_wrench=ft[:, 2:],
-            ground_wrench=payload[:, :2],
-            hand_wrench=hand,
-        )
+        return self._reading(self._fill(data, np.empty((self._n, self._width))))
 
     def step_averaged(self, data: mujoco.MjData, n_substeps: int) -> SensorReading:
         """Advance ``n_substeps`` physics steps and return the read-out averaged over them.
@@ -178,16 +206,14 @@ class SensorReadout:
         What a controller running once per control period should see: a single sample of the
         contact and F/T forces aliases badly (docs/design.md).
         """
-        total = None
-        for _ in range(n_substeps):
-            mujoco.mj_step(self.model, data)
-            sample = self.read(data)
-            if total is None:
-                total = [field.copy() for field in sample]
-            else:
-                for acc, field in zip(total, sample, strict=True):
-                    acc += field
-        return SensorReading(*(acc / n_substeps for acc in total))
+        model, sample = self.model, self._sample
+        mujoco.mj_step(model, data)
+        total = self._fill(data, np.empty((self._n, self._width)))
+        for _ in range(n_substeps - 1):
+            mujoco.mj_step(model, data)
+            total += self._fill(data, sample)
+        total /= n_substeps
+        return self._reading(total)
 
     def zmp(self, data: mujoco.MjData, reading: SensorReading | None = None) -> ZmpEstimate:
         """ZMP of every robot from its ankle F/T sensors, batched: fields have leading axis n.
