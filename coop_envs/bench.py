@@ -3,7 +3,7 @@
 ::
 
     python -m coop_envs.bench [--robots 2 4] [--steps 100] [--decision-period 0.02] [--seed 0]
-        [--json PATH]
+        [--json PATH] [--against REF [--repeats 3]]
 
 For each team size it runs ``--steps`` zero-action steps of ``carry_v0`` (the analytic
 baseline; an episode that ends is reset, the reset not timed) and prints
@@ -12,29 +12,43 @@ baseline; an episode that ends is reset, the reset not timed) and prints
 * the ratio of one env step's cost to the bare MuJoCo substeps it contains, the bare cost
   measured in the same run: as many ``mj_step`` calls from the reset state, servos holding the
   keyframe posture, with nothing else;
+* the team controller's cost per robot per control period [µs];
+* the cost of one simulated humanoid-second against Gymnasium's ``Humanoid-v5`` measured in the
+  same run (zero actions; skipped with a note when Gymnasium's MuJoCo environments do not
+  import, e.g. without ``imageio``);
 * the per-component profile of the time in ``env.step``: physics (``mj_step`` and the sensor
   read-out of each substep), the controller (split into the walking controllers' estimation,
   footstep planner, preview control, IK, inverse dynamics, balance feedback, and the rest: the
   team law), the metrics, the observation and the reward; ``other`` is the adapter's own share.
 
-Targets of the issue on one core: real-time factor ≥ 10 for two humanoids, ratio ≤ 1.5.
+``--against REF`` measures a git commit of this repository side by side with the working tree,
+in one run: REF is exported (``git archive``) into a temporary folder, and both versions run
+this benchmark in fresh subprocesses, alternating, ``--repeats`` times; the table gives each
+side's median env steps/s and the median of the per-repeat ratios. On a shared, noisy machine
+only such ratios are comparable.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import statistics
+import subprocess
 import sys
+import tarfile
+import tempfile
 import time
 from pathlib import Path
 
+import gymnasium
 import mujoco
 import numpy as np
 
 from coop_envs.envs.config import ACTION_SIZE
 from coop_envs.envs.parallel_env import CarryParallelEnv
 
-__all__ = ["benchmark", "main"]
+__all__ = ["against", "benchmark", "humanoid_v5_cost", "main"]
 
 _WALKING = ("estimation", "planner", "preview", "ik", "dynamics", "feedback")
 
@@ -47,6 +61,27 @@ def _bare_substeps(env: CarryParallelEnv, count: int, seed: int) -> float:
     for _ in range(count):
         mujoco.mj_step(model, data)
     return time.perf_counter() - t0
+
+
+def humanoid_v5_cost(steps: int = 1000, seed: int = 0) -> float | None:
+    """Wall time [s] per simulated second of Gymnasium's ``Humanoid-v5`` (zero actions, resets
+    not timed), or None when Gymnasium's MuJoCo environments cannot be imported."""
+    try:
+        env = gymnasium.make("Humanoid-v5")
+    except (ImportError, gymnasium.error.Error):
+        return None
+    env.reset(seed=seed)
+    zero = np.zeros(env.action_space.shape)
+    wall = 0.0
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(zero)
+        wall += time.perf_counter() - t0
+        if terminated or truncated:
+            env.reset()
+    dt = env.unwrapped.dt
+    env.close()
+    return wall / (steps * dt)
 
 
 def benchmark(n_robots: int, steps: int, decision_period: float = 0.02, seed: int = 0) -> dict:
@@ -101,20 +136,25 @@ def benchmark(n_robots: int, steps: int, decision_period: float = 0.02, seed: in
         "bare_substeps_wall_s": bare,
         "bare_real_time_factor": sim_time / bare,
         "step_to_bare_ratio": per_step / bare_per_step,
+        "controller_us_per_robot_period": 1e6 * totals["controller"] / (profile.periods * n_robots),
+        "wall_s_per_humanoid_s": wall / (sim_time * n_robots),
         "profile_s": components,
         "profile_fraction": {k: v / wall for k, v in components.items()},
     }
 
 
-def _table(results: list[dict]) -> str:
+def _table(results: list[dict], humanoid: float | None) -> str:
     lines = [
-        "| robots | steps/s | real-time factor | step / bare substeps | bare MuJoCo RTF |",
-        "|---|---|---|---|---|",
+        "| robots | steps/s | real-time factor | step / bare substeps | bare MuJoCo RTF | "
+        "controller µs / robot / period | humanoid-s cost / Humanoid-v5 |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in results:
+        versus = "n/a" if humanoid is None else f"{r['wall_s_per_humanoid_s'] / humanoid:.1f}"
         lines.append(
             f"| {r['robots']} | {r['steps_per_s']:.1f} | {r['real_time_factor']:.2f} | "
-            f"{r['step_to_bare_ratio']:.1f} | {r['bare_real_time_factor']:.1f} |"
+            f"{r['step_to_bare_ratio']:.1f} | {r['bare_real_time_factor']:.1f} | "
+            f"{r['controller_us_per_robot_period']:.0f} | {versus} |"
         )
     names = list(results[0]["profile_fraction"])
     lines += [
@@ -128,6 +168,82 @@ def _table(results: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _export(ref: str, folder: Path) -> Path:
+    """``git archive`` of commit ``ref`` of this repository, unpacked into ``folder``."""
+    root = Path(__file__).resolve().parents[1]
+    archive = folder / "ref.tar"
+    try:
+        subprocess.run(
+            ["git", "-C", str(root), "archive", "--format=tar", "-o", str(archive), ref],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+    except subprocess.CalledProcessError as error:
+        raise SystemExit(
+            f"--against {ref!r}: git archive failed in {root}: {error.stderr.strip()}"
+        ) from None
+    tree = folder / "ref"
+    with tarfile.open(archive) as tar:
+        tar.extractall(tree, filter="data")
+    return tree
+
+
+def _run_side(tree: Path, robots: list[int], steps: int, seed: int, out: Path) -> list[dict]:
+    """This benchmark of the package in ``tree``, in a fresh interpreter."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    command = [sys.executable, "-m", "coop_envs.bench", "--steps", str(steps), "--seed", str(seed)]
+    command += ["--robots", *map(str, robots), "--json", str(out)]
+    done = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"benchmark of {tree} failed:\n{done.stderr[-2000:]}")
+    return json.loads(out.read_text())
+
+
+def against(ref: str, robots: list[int], steps: int, seed: int = 0, repeats: int = 3) -> dict:
+    """Env steps/s of commit ``ref`` and of the working tree, alternating (module docstring)."""
+    here = Path(__file__).resolve().parents[1]
+    rows: dict[int, dict[str, list[float]]] = {n: {"ref": [], "new": []} for n in robots}
+    with tempfile.TemporaryDirectory(prefix="coop-envs-bench-") as tmp:
+        folder = Path(tmp)
+        tree = _export(ref, folder)
+        for _ in range(repeats):
+            for side, path in (("ref", tree), ("new", here)):
+                for result in _run_side(path, robots, steps, seed, folder / f"{side}.json"):
+                    rows[result["robots"]][side].append(result["steps_per_s"])
+    return {
+        "ref": ref,
+        "repeats": repeats,
+        "steps": steps,
+        "robots": {
+            str(n): {
+                "ref_steps_per_s": v["ref"],
+                "new_steps_per_s": v["new"],
+                "ratio_median": statistics.median(
+                    b / a for a, b in zip(v["ref"], v["new"], strict=True)
+                ),
+            }
+            for n, v in rows.items()
+        },
+    }
+
+
+def _against_table(result: dict) -> str:
+    lines = [
+        f"against {result['ref']} ({result['repeats']} alternating repeats of "
+        f"{result['steps']} steps)",
+        "",
+        "| robots | ref steps/s (median) | this tree steps/s (median) | ratio (median) |",
+        "|---|---|---|---|",
+    ]
+    for n, r in result["robots"].items():
+        lines.append(
+            f"| {n} | {statistics.median(r['ref_steps_per_s']):.1f} | "
+            f"{statistics.median(r['new_steps_per_s']):.1f} | {r['ratio_median']:.2f} |"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m coop_envs.bench", description=__doc__.split("\n\n")[0]
@@ -137,14 +253,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--decision-period", type=float, default=0.02, help="[s]")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
+    parser.add_argument("--against", metavar="REF", help="a git commit to measure side by side")
+    parser.add_argument("--repeats", type=int, default=3, help="alternations with --against")
     args = parser.parse_args(argv)
     if args.steps < 1:
         parser.error(f"--steps must be ≥ 1, got {args.steps}")
-    results = [benchmark(n, args.steps, args.decision_period, args.seed) for n in args.robots]
-    print(_table(results))
-    print("\ntargets (one core): real-time factor ≥ 10 for two humanoids, step / bare ≤ 1.5")
+    if args.repeats < 1:
+        parser.error(f"--repeats must be ≥ 1, got {args.repeats}")
+    if args.against:
+        result = against(args.against, args.robots, args.steps, args.seed, args.repeats)
+        print(_against_table(result))
+    else:
+        result = [benchmark(n, args.steps, args.decision_period, args.seed) for n in args.robots]
+        humanoid = humanoid_v5_cost(seed=args.seed)
+        print(_table(result, humanoid))
+        if humanoid is None:
+            print("\nHumanoid-v5 not measured: Gymnasium's MuJoCo environments do not import here")
+        print("\ntargets (one core): real-time factor ≥ 10 for two humanoids, step / bare ≤ 1.5")
     if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=2))
+        Path(args.json).write_text(json.dumps(result, indent=2))
     return 0
 
 
