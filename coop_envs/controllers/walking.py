@@ -9,9 +9,9 @@ joint-servo commands (:class:`WalkingOutput`: q_des, q̇_des, τ_ff), in this or
    where they were planned to land. With ``α_k`` the planned load share of foot k (1 on the
    stance foot in single support, the ZMP split below in double support) the translation is
    ``Σ_k α_k (p_k^plan − p_k^FK)``; the base linear velocity is the one that makes
-   ``Σ_k α_k v_k = 0``. The measured ZMP is the ankle-F/T CoP of each foot in contact, (1) of
-   :mod:`coop_envs.sim.zmp` recomputed here with the robot's own FK (a controller may not import
-   the simulation layer), weighted by the normal forces.
+   ``Σ_k α_k v_k = 0``. The measured ZMP is the ankle-F/T CoP of each foot in contact,
+   :func:`coop_envs.walking.zmp.zmp_from_ankle_ft` with the F/T poses of the robot's own FK,
+   weighted by the normal forces.
 2. **Footsteps**: with a base velocity command the steps follow the unicycle path of
    :func:`~coop_envs.walking.footsteps.footsteps_from_velocity` from the committed feet; with a
    reference pose the §6.4.1 planner (:class:`~coop_envs.walking.planner.FootstepPlanner`) decides
@@ -52,7 +52,7 @@ from coop_envs._validation import as_finite_array, unchecked
 from coop_envs.robot import constants as C
 from coop_envs.robot.ik import IKTargets, IKWeights, Pose, WholeBodyIK
 from coop_envs.robot.model import HumanoidModel
-from coop_envs.spatial import cross3
+from coop_envs.spatial import GRAVITY, cross3
 from coop_envs.walking.footsteps import (
     Foot,
     StepLimits,
@@ -65,6 +65,7 @@ from coop_envs.walking.planner import FootstepPlanner, PlannerConfig
 from coop_envs.walking.preview import PreviewConfig
 from coop_envs.walking.support import SoleGeometry, support_polygon
 from coop_envs.walking.swing import SwingConfig
+from coop_envs.walking.zmp import zmp_from_ankle_ft
 
 __all__ = [
     "ControllerConfigError",
@@ -77,7 +78,6 @@ __all__ = [
     "split_between_feet",
 ]
 
-_GRAVITY = 9.81
 _SOLES = tuple(C.SOLE_SITES[s] for s in C.SIDES)  # right, left
 _ANKLE_FT = tuple(C.ANKLE_FT_SITES[s] for s in C.SIDES)
 _NQ_ROOT, _NV_ROOT = 7, 6
@@ -390,7 +390,7 @@ class WalkingController:
                 "by side, 0.05–1 m apart (rows right, left)"
             )
         self.mass = model.mass
-        self.weight = self.mass * _GRAVITY
+        self.weight = self.mass * GRAVITY
         mj = model.mj_model
         half = mj.geom(C.SOLE_GEOMS["right"]).size
         self.sole = SoleGeometry(length=2.0 * float(half[0]), width=2.0 * float(half[1]))
@@ -509,22 +509,6 @@ class WalkingController:
         ft_rotation = np.array([f.rotation for f in ft])  # (2, 3, 3)
         return q, com, com_velocity, ft_position, ft_rotation
 
-    def _measured_zmp(self, ground_wrench, ft_position, ft_rotation):
-        """ZMP (2,) (NaN if airborne), contact flags (2,) and normal forces (2,) from the F/T."""
-        f, tau = ground_wrench[:, :3], ground_wrench[:, 3:]
-        fz_world = np.einsum("kj,kj->k", ft_rotation[:, 2], f)
-        contact = fz_world >= self.min_normal_force
-        fz = np.where(contact, f[:, 2], 1.0)
-        d = self.ft_height
-        local = np.stack(
-            [(-tau[:, 1] - f[:, 0] * d) / fz, (tau[:, 0] - f[:, 1] * d) / fz, -d], axis=1
-        )
-        cop = ft_position + np.einsum("kij,kj->ki", ft_rotation, local)
-        weight = np.where(contact, fz_world, 0.0)
-        total = weight.sum()
-        zmp = weight @ cop[:, :2] / total if total > 0.0 else np.full(2, np.nan)
-        return zmp, contact, weight
-
     # ------------------------------------------------------------------ setup
     def _start(self, reading, feet_plan) -> None:
         cfg = self.config
@@ -538,7 +522,7 @@ class WalkingController:
             feet_plan,
         )
         self.com_height = float(com[2])
-        self.omega = math.sqrt(_GRAVITY / self.com_height)
+        self.omega = math.sqrt(GRAVITY / self.com_height)
         gait_config = GaitConfig(
             preview=PreviewConfig(
                 com_height=self.com_height, period=cfg.period, horizon=int(cfg.preview_horizon)
@@ -681,7 +665,11 @@ class WalkingController:
         )
         blend = cfg.period / (cfg.velocity_filter + cfg.period)
         self._com_velocity += blend * (com_velocity_raw - self._com_velocity)
-        zmp_measured, contact, _ = self._measured_zmp(ground_wrench, ft_position, ft_rotation)
+        measured = zmp_from_ankle_ft(
+            ground_wrench, ft_position, ft_rotation, self.ft_height, self.min_normal_force
+        )
+        contact = measured.in_contact
+        zmp_measured = measured.zmp[:2] if measured.valid else np.full(2, np.nan)
         t4 = time.perf_counter()
 
         # DCM feedback → desired ZMP inside the planned support polygon
@@ -733,7 +721,7 @@ class WalkingController:
         t6 = time.perf_counter()
 
         # torque feed-forward: ground wrench m (c̈ − g) split by p_d, at the feet's CoPs
-        force = self.mass * np.array([*sample.com_acceleration[:2], _GRAVITY])
+        force = self.mass * np.array([*sample.com_acceleration[:2], GRAVITY])
         frames, wrenches = [], []
         ik_frames = self.ik.data.oMf
         if command.hand_wrenches is not None:
