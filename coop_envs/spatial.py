@@ -19,6 +19,7 @@ import numpy as np
 from coop_envs._validation import ShapeError, as_array, as_finite_array
 
 __all__ = [
+    "GRAVITY",
     "InvalidRotationError",
     "check_rotation",
     "cross3",
@@ -34,6 +35,10 @@ __all__ = [
     "wrench_transform",
     "wrenches_to_point",
 ]
+
+GRAVITY = 9.81
+"""Standard gravity used by every model and controller of the project [m/s²] (MuJoCo's
+``opt.gravity`` is ``(0, 0, −GRAVITY)``)."""
 
 # Below this angle [rad] the trigonometric ratios of exp/log switch to Taylor series; the
 # series used are exact to float64 round-off there.

@@ -47,7 +47,7 @@ from coop_envs.controllers.walking import (
 from coop_envs.cooperation import InternalWrenchBasis, team_basis
 from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
-from coop_envs.spatial import so3_exp
+from coop_envs.spatial import GRAVITY, so3_exp
 from coop_envs.walking.planner import reference_pose_from_hands
 
 __all__ = [
@@ -61,7 +61,6 @@ __all__ = [
 ]
 
 CONTROLLERS = ("symmetry", "position_only", "leader_follower")
-_GRAVITY = 9.81
 
 
 class RobotReading(NamedTuple):
@@ -462,7 +461,7 @@ class CarryController:
         hands of one robot are coupled through the welded object with a stiffness of order
         1e6 N/m, far beyond what a damping law at a 5 ms period can follow.)"""
         cfg = self.config
-        weight_share = self.object_mass * _GRAVITY / self.p  # each hand holds this up [N]
+        weight_share = self.object_mass * GRAVITY / self.p  # each hand holds this up [N]
         force_world = hand_wrench_world(self.hand_rotations0, hand_wrenches)[:, :3]  # (p, 3)
         outputs = []
         for i, walker in enumerate(self.walkers):

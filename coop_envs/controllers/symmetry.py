@@ -42,6 +42,7 @@ import numpy as np
 from coop_envs._validation import as_finite_array
 from coop_envs.cooperation import InternalWrenchBasis, load_sharing_inverse
 from coop_envs.spatial import (
+    GRAVITY,
     check_rotation,
     cross3,
     so3_exp_many,
@@ -50,8 +51,6 @@ from coop_envs.spatial import (
 )
 
 __all__ = ["SymmetryConfig", "SymmetryLaw", "SymmetryOutput", "grasp_sticks"]
-
-_GRAVITY = 9.81  # [m/s²]
 
 
 @dataclass(frozen=True)
@@ -307,7 +306,7 @@ class SymmetryLaw:
     def feedforward(self, object_acceleration_desired=None) -> np.ndarray:
         """(p, 6) hand-on-object wrenches in {H_j} realising F^A,des and F^I,des, (6.49)."""
         applied_des = np.zeros(6)
-        applied_des[2] = self.object_mass * _GRAVITY
+        applied_des[2] = self.object_mass * GRAVITY
         if object_acceleration_desired is not None:
             acc = as_finite_array(object_acceleration_desired, (3,), "object_acceleration_desired")
             applied_des[:3] += self.object_mass * acc

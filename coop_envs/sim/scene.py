@@ -45,7 +45,6 @@ _LAYOUT_BY_COUNT = {n: name for name, n in LAYOUTS.items()}
 KEYFRAMES = ("grasp", "stand")
 OBJECT_BODY = "object"
 OBJECT_JOINT = "object_root"
-_GRAVITY = 9.81
 
 # Per robot model: object (x length between the palms, z height, mass per carrying robot [kg],
 # y margin beyond the outer hands [m]) and the y distance between the two pairs of "two_pairs"

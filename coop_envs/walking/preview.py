@@ -40,6 +40,7 @@ import numpy as np
 import scipy.linalg
 
 from coop_envs._validation import as_finite_array
+from coop_envs.spatial import GRAVITY
 
 __all__ = ["PreviewConfig", "PreviewGains", "PreviewState", "ZmpPreviewController", "preview_gains"]
 
@@ -64,7 +65,7 @@ class PreviewConfig:
     horizon: int = 320
     error_weight: float = 1.0
     jerk_weight: float = 1e-6
-    gravity: float = 9.81
+    gravity: float = GRAVITY
     hold_beyond_horizon: bool = False
 
     def __post_init__(self) -> None:
