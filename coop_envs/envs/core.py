@@ -173,6 +173,14 @@ class CarryCore:
         self.profile = CoreProfile()
         self.scene: Scene | None = None
         self.record: PeriodRecord | None = None
+        self._period_hooks: list = []
+
+    def add_period_hook(self, hook) -> None:
+        """Call ``hook(core, record)`` at the end of every control period, after the record is
+        made (e.g. :class:`~coop_envs.envs.episode.EpisodeLog`); hooks survive resets."""
+        if not callable(hook):
+            raise TypeError(f"hook must be callable as hook(core, record), got {hook!r}")
+        self._period_hooks.append(hook)
 
     # ------------------------------------------------------------------ reset
     def _draw(self, rng: np.random.Generator) -> Perturbation:
@@ -326,6 +334,8 @@ class CarryCore:
                 reference,
                 self.fell.copy(),
             )
+            for hook in self._period_hooks:
+                hook(self, self.record)
             return self.record
         grasp = self.grasp_sites
         rotations = data.site_xmat[grasp].reshape(self.p, 3, 3)
@@ -366,6 +376,8 @@ class CarryCore:
         prof["metrics"] += time.perf_counter() - w3
         self.profile.periods += 1
         self.profile.substeps += n_sub
+        for hook in self._period_hooks:
+            hook(self, self.record)
         return self.record
 
     # ------------------------------------------------------------------ one decision step

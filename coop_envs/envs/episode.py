@@ -37,24 +37,20 @@ class EpisodeLog:
     """Collects every control period of a :class:`~coop_envs.envs.core.CarryCore`: its
     :class:`~coop_envs.envs.core.PeriodRecord` and the object's true pose at the period's end.
 
-    It wraps the instance's ``control_step``; a reset does not replace the core, so the log
-    survives resets (call :meth:`clear` to start over).
+    It records through the core's period hook (:meth:`CarryCore.add_period_hook`); a reset does
+    not replace the core, so the log survives resets (call :meth:`clear` to start over).
     """
 
     def __init__(self, core) -> None:
         self.core = core
         self.records, self.positions, self.rotations = [], [], []
-        inner = core.control_step
+        core.add_period_hook(self._record)
 
-        def control_step(residual=None):
-            record = inner(residual)
-            obj = core.object_body
-            self.records.append(record)
-            self.positions.append(core.data.xpos[obj].copy())
-            self.rotations.append(core.data.xmat[obj].reshape(3, 3).copy())
-            return record
-
-        core.control_step = control_step
+    def _record(self, core, record) -> None:
+        obj = core.object_body
+        self.records.append(record)
+        self.positions.append(core.data.xpos[obj].copy())
+        self.rotations.append(core.data.xmat[obj].reshape(3, 3).copy())
 
     def clear(self) -> None:
         self.records.clear()

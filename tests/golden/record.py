@@ -71,7 +71,7 @@ def record_env(n_robots: int) -> dict[str, np.ndarray]:
     obs, rewards = [np.stack([observations[a] for a in env.possible_agents])], []
     for _ in range(ENV_STEPS):
         actions = {a: rng.uniform(-1, 1, ACTION_SIZE).astype(np.float32) for a in env.agents}
-        observations, reward, terminations, truncations, _ = env.step(actions)
+        observations, reward, _, _, _ = env.step(actions)
         obs.append(np.stack([observations[a] for a in env.possible_agents]))
         rewards.append([reward[a] for a in env.possible_agents])
         if not env.agents:
