@@ -58,6 +58,15 @@ class FallCriterion:
             base_height < self.height_fraction * nominal_height or tilt_rad > self.tilt_limit_rad
         )
 
+    def fallen(self, base_heights, nominal_heights, torso_zz) -> np.ndarray:
+        """:meth:`has_fallen` for several robots at once, from their base heights (n,) [m], the
+        nominal heights (n,) [m] (positive) and the z-z entries (n,) of their torso rotations in
+        {W} (the cosine of the tilt); returns (n,) bool. For a control loop: no checks."""
+        tilt = np.arccos(np.clip(torso_zz, -1.0, 1.0))
+        return (base_heights < self.height_fraction * nominal_heights) | (
+            tilt > self.tilt_limit_rad
+        )
+
 
 def torso_tilt(rotation_torso_world) -> float:
     """Angle [rad] between the torso's z axis and the world's vertical."""

@@ -39,7 +39,7 @@ from coop_envs.controllers.carry import (
     carry_basis,
 )
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig, EnvConfigError
-from coop_envs.metrics import FallCriterion, torso_tilt
+from coop_envs.metrics import FallCriterion
 from coop_envs.robot import constants as C
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim import Scene, SensorReadout
@@ -48,7 +48,7 @@ from coop_envs.sim.sensors import SensorReading
 from coop_envs.sim.stability import unstable_reason
 from coop_envs.sim.zmp import ZmpEstimate
 from coop_envs.spatial import wrenches_to_point
-from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
+from coop_envs.walking.support import SoleGeometry, zmp_margin
 
 __all__ = [
     "CarryCore",
@@ -347,17 +347,11 @@ class CarryCore:
         zmp = self.readout.zmp(data, self.reading)
         soles = self.sole_poses()
         margins = np.full(n, np.nan)
-        for i in range(n):
-            if bool(zmp.valid[i]):
-                polygon = support_polygon(soles[i], zmp.in_contact[i], self.sole)
-                margins[i] = signed_distance(zmp.zmp[i, :2], polygon)
-            if not self.fell[i]:
-                waist = self.waists[i]
-                rot = data.xmat[waist].reshape(3, 3)
-                if self.fall.has_fallen(
-                    data.xpos[waist, 2], self.nominal_height[i], torso_tilt(rot)
-                ):
-                    self.fell[i] = True
+        for i in np.flatnonzero(zmp.valid).tolist():
+            margins[i] = zmp_margin(zmp.zmp[i], soles[i], zmp.in_contact[i], self.sole)
+        self.fell |= self.fall.fallen(
+            data.xpos[self.waists, 2], self.nominal_height, data.xmat[self.waists, 8]
+        )
         com = data.subtree_com[self.waists]
         self.com_velocity = (com - self.com) / period
         self.com = com.copy()

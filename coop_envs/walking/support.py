@@ -13,7 +13,14 @@ import numpy as np
 
 from coop_envs._validation import ShapeError, as_finite_array
 
-__all__ = ["SoleGeometry", "convex_hull", "signed_distance", "sole_corners", "support_polygon"]
+__all__ = [
+    "SoleGeometry",
+    "convex_hull",
+    "signed_distance",
+    "sole_corners",
+    "support_polygon",
+    "zmp_margin",
+]
 
 
 @dataclass(frozen=True)
@@ -35,6 +42,21 @@ class SoleGeometry:
                 raise ValueError(f"SoleGeometry.{name} must be finite and > 0 m, got {value}")
 
 
+def _corner_rows(poses: np.ndarray, sole: SoleGeometry) -> list[list[float]]:
+    """Corners of the soles at the (k, 3) poses as Python floats, counter-clockwise per sole
+    (4k rows ``[x, y]``). Corner c of a sole at ``[x, y, ψ]`` is ``(x, y) + R(ψ) h_c`` with h_c
+    the half-extents; the trigonometry is numpy's, the rest plain IEEE arithmetic."""
+    length, width = 0.5 * sole.length, 0.5 * sole.width
+    halves = ((length, -width), (length, width), (-length, width), (-length, -width))
+    rows = []
+    for (x, y, _), c, s in zip(
+        poses.tolist(), np.cos(poses[:, 2]).tolist(), np.sin(poses[:, 2]).tolist(), strict=True
+    ):
+        for hx, hy in halves:
+            rows.append([x + (c * hx + -s * hy), y + (s * hx + c * hy)])
+    return rows
+
+
 def sole_corners(poses, sole: SoleGeometry | None = None) -> np.ndarray:
     """Corners of the soles at planar poses ``[x, y, ψ]``, counter-clockwise.
 
@@ -48,33 +70,14 @@ def sole_corners(poses, sole: SoleGeometry | None = None) -> np.ndarray:
     array = np.asarray(poses, dtype=float)
     single = array.ndim == 1
     p = as_finite_array(array[None] if single else array, (None, 3), "poses")
-    half = 0.5 * np.array(
-        [
-            [sole.length, -sole.width],
-            [sole.length, sole.width],
-            [-sole.length, sole.width],
-            [-sole.length, -sole.width],
-        ]
-    )  # (4, 2) in the sole frame
-    cos, sin = np.cos(p[:, 2]), np.sin(p[:, 2])
-    rot = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)  # (n, 2, 2)
-    corners = p[:, None, :2] + np.einsum("nij,cj->nci", rot, half)
+    corners = np.array(_corner_rows(p, sole)).reshape(-1, 4, 2)
     return corners[0] if single else corners
 
 
-def convex_hull(points) -> np.ndarray:
-    """Counter-clockwise convex hull (Andrew's monotone chain), collinear points dropped.
-
-    Args:
-        points: (n, 2), n ≥ 3 and not all collinear.
-
-    Returns:
-        (m, 2) hull vertices, counter-clockwise, starting at the lowest-x (then lowest-y) point.
-    """
-    pts = as_finite_array(points, (None, 2), "points")
-    order = np.lexsort((pts[:, 1], pts[:, 0]))
+def _hull_rows(points: list[list[float]]) -> list[list[float]]:
+    """Andrew's monotone chain on Python floats: the CCW hull, collinear points dropped."""
     # Python floats: the same IEEE arithmetic as on array elements, at a fraction of the cost
-    pts = pts[order].tolist()
+    pts = sorted(points)
 
     def half_hull(sequence: list) -> list:
         chain: list = []
@@ -90,10 +93,28 @@ def convex_hull(points) -> np.ndarray:
 
     lower = half_hull(pts)
     upper = half_hull(pts[::-1])
-    hull = np.array(lower[:-1] + upper[:-1])
+    return lower[:-1] + upper[:-1]
+
+
+def convex_hull(points) -> np.ndarray:
+    """Counter-clockwise convex hull (Andrew's monotone chain), collinear points dropped.
+
+    Args:
+        points: (n, 2), n ≥ 3 and not all collinear.
+
+    Returns:
+        (m, 2) hull vertices, counter-clockwise, starting at the lowest-x (then lowest-y) point.
+    """
+    pts = as_finite_array(points, (None, 2), "points")
+    hull = np.array(_hull_rows(pts.tolist()))
     if hull.shape[0] < 3:
         raise ValueError("points must span an area: the convex hull of collinear points is empty")
     return hull
+
+
+def _polygon_rows(poses: np.ndarray, in_contact, sole: SoleGeometry) -> list[list[float]]:
+    corners = _corner_rows(poses[np.asarray(in_contact, dtype=bool)], sole)
+    return corners if len(corners) == 4 else _hull_rows(corners)
 
 
 def support_polygon(poses, in_contact=(True, True), sole: SoleGeometry | None = None) -> np.ndarray:
@@ -110,10 +131,38 @@ def support_polygon(poses, in_contact=(True, True), sole: SoleGeometry | None = 
         raise ShapeError(f"in_contact must have shape ({p.shape[0]},), got {contact.shape}")
     if not contact.any():
         raise ValueError("in_contact has no sole on the ground; the support polygon is empty")
-    corners = sole_corners(p[contact], sole)  # (k, 4, 2)
-    if corners.shape[0] == 1:
-        return corners[0]
-    return convex_hull(corners.reshape(-1, 2))
+    sole = SoleGeometry() if sole is None else sole
+    polygon = _polygon_rows(p, contact, sole)
+    if len(polygon) < 3:
+        raise ValueError("points must span an area: the convex hull of collinear points is empty")
+    return np.array(polygon)
+
+
+def _distance_rows(x: float, y: float, vertices: list[list[float]]) -> float:
+    """Signed distance from (x, y) to the CCW polygon's boundary, positive inside (floats)."""
+    best = float("inf")
+    inside = True
+    m = len(vertices)
+    for k in range(m):
+        vx, vy = vertices[k]
+        wx, wy = vertices[k + 1 if k + 1 < m else 0]
+        ex, ey = wx - vx, wy - vy
+        rx, ry = x - vx, y - vy
+        t = (rx * ex + ry * ey) / (ex * ex + ey * ey)
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        gx, gy = rx - t * ex, ry - t * ey
+        best = min(best, gx * gx + gy * gy)
+        if ex * ry - ey * rx < 0.0:
+            inside = False
+    distance = float(np.sqrt(best))
+    return distance if inside else -distance
+
+
+def zmp_margin(point, poses, in_contact, sole: SoleGeometry) -> float:
+    """Signed distance [m] from ``point`` (2,) to the support polygon of the soles at ``poses``
+    (n, 3) in contact: :func:`signed_distance` of :func:`support_polygon`, for a control loop
+    (no checks: finite arrays of the right shapes and at least one sole in contact)."""
+    return _distance_rows(float(point[0]), float(point[1]), _polygon_rows(poses, in_contact, sole))
 
 
 def signed_distance(points, polygon) -> np.ndarray:
@@ -142,13 +191,6 @@ def signed_distance(points, polygon) -> np.ndarray:
         raise ValueError(
             f"polygon must be counter-clockwise with positive area, got signed area {area:.3g} m²"
         )
-    rel_x = q[:, :1] - v[:, 0]  # (n, m)
-    rel_y = q[:, 1:] - v[:, 1]
-    edge_x, edge_y = edge[:, 0], edge[:, 1]  # (m,)
-    t = np.clip((rel_x * edge_x + rel_y * edge_y) / (edge_x * edge_x + edge_y * edge_y), 0.0, 1.0)
-    gap_x = rel_x - t * edge_x  # from the closest point on each edge
-    gap_y = rel_y - t * edge_y
-    distance = np.sqrt((gap_x * gap_x + gap_y * gap_y).min(axis=1))
-    inside = ((edge_x * rel_y - edge_y * rel_x) >= 0.0).all(axis=1)
-    result = np.where(inside, distance, -distance)
+    vertices = v.tolist()
+    result = np.array([_distance_rows(x, y, vertices) for x, y in q.tolist()])
     return float(result[0]) if single else result
