@@ -438,6 +438,8 @@ class WalkingController:
             ]
         )  # (2,) [m]
         self.min_normal_force = cfg.contact_fraction * self.weight
+        # first-order filter weight of the CoM velocity and the reference acceleration
+        self._blend = cfg.period / (cfg.velocity_filter + cfg.period)
         self._gait: WalkingPatternGenerator | None = None
         self._planner: FootstepPlanner | None = None
         self._q_ref = np.zeros(model.nq)
@@ -623,24 +625,20 @@ class WalkingController:
 
     # ------------------------------------------------------------------ the control period
     def step(self, reading, command: WalkingCommand | None = None) -> WalkingOutput:
-        """One control period from this robot's sensor reading.
+        """One control period from this robot's sensor reading (the loop of the module
+        docstring, one method per concern).
 
         Args:
             reading: this robot's read-out, with fields ``joint_pos`` (28,), ``joint_vel``
                 (28,), ``imu_quat`` (4,) w-x-y-z, ``imu_gyro`` (3,) and ``ground_wrench`` (2, 6)
                 (e.g. one robot's slice of :class:`~coop_envs.sim.sensors.SensorReading`,
-                averaged over the physics substeps of the period).
+                averaged over the physics substeps of the period). Trusted: the read-out of the
+                loop's own sensors, which checks the simulation for instability.
             command: what to do; default stand still.
         """
         cfg = self.config
         t0 = time.perf_counter()
         command = WalkingCommand() if command is None else command
-        # trusted: the read-out of our own sensors, checked for instability by the loop
-        joint_pos = reading.joint_pos
-        joint_vel = reading.joint_vel
-        imu_quat = reading.imu_quat
-        imu_gyro = reading.imu_gyro
-        ground_wrench = reading.ground_wrench
         if self._gait is None:
             self._start(reading, self.initial_feet)
         gait = self._gait
@@ -657,22 +655,78 @@ class WalkingController:
         contact_plan = np.ones(2, dtype=bool)
         if sample.swing_foot is not None:
             contact_plan[sample.swing_foot] = False
+        com, ft_position, ft_rotation, measured = self._measure(reading, sample, feet_plan, single)
+        t4 = time.perf_counter()
+        polygon, dcm_error, zmp_desired = self._desired_zmp(sample, com, feet_plan, contact_plan)
+        alpha, cop = split_between_feet(zmp_desired, feet_plan[:, :2], single)
+        t5 = time.perf_counter()
+        result, v_ref, com_target = self._whole_body_ik(sample, command)
+        t6 = time.perf_counter()
+        tau_ff, force = self._torque_feedforward(sample, command, result, v_ref, alpha, cop)
+        t7 = time.perf_counter()
+        q_des = result.q[_NQ_ROOT:].copy()
+        if cfg.foot_damping:
+            contact = measured.in_contact & contact_plan & (alpha > 0.0)
+            q_des[_ANKLE_JOINTS] += self._foot_damping(
+                reading.ground_wrench, contact, alpha, cop, force, ft_position, ft_rotation
+            )
+        t8 = time.perf_counter()
 
-        # state estimation, anchored on the planned support
+        self._time += cfg.period
+        us = 1e6
+        timings = ControllerTimings(
+            estimation=(t4 - t3 + t1 - t0) * us,
+            planner=(t2 - t1) * us,
+            preview=(t3 - t2) * us,
+            ik=(t6 - t5) * us,
+            dynamics=(t7 - t6) * us,
+            feedback=(t5 - t4 + t8 - t7) * us,
+            total=(t8 - t0) * us,
+        )
+        diagnostics = WalkingDiagnostics(
+            time=self._time,
+            phase=sample.phase,
+            stance_foot=sample.stance_foot,
+            touchdown=sample.touchdown,
+            zmp_planned=sample.zmp_reference.copy(),
+            zmp_desired=zmp_desired,
+            zmp_measured=measured.zmp[:2] if measured.valid else np.full(2, np.nan),
+            feet_in_contact=measured.in_contact,
+            support_polygon=polygon,
+            feet_planned=feet_plan,
+            com_planned=com_target,
+            com_estimated=com,
+            com_velocity_estimated=self._com_velocity.copy(),
+            dcm_error=dcm_error,
+            ankle_offsets=self._ankle_offsets.copy(),
+            ik_error=result.max_error,
+            timings=timings,
+        )
+        return WalkingOutput(q_des, v_ref[_NV_ROOT:].copy(), tau_ff, diagnostics)
+
+    # ------------------------------------------------------------------ the period's concerns
+    def _measure(self, reading, sample, feet_plan, single):
+        """Step 1: the CoM and its filtered velocity estimated on the planned support, the F/T
+        frame poses, and the ZMP measured by the ankle F/T (:class:`ZmpEstimate`)."""
         alpha_plan, _ = split_between_feet(sample.zmp_reference, feet_plan[:, :2], single)
         _, com, com_velocity_raw, ft_position, ft_rotation = self._estimate(
-            joint_pos, joint_vel, imu_quat, imu_gyro, alpha_plan, feet_plan
+            reading.joint_pos,
+            reading.joint_vel,
+            reading.imu_quat,
+            reading.imu_gyro,
+            alpha_plan,
+            feet_plan,
         )
-        blend = cfg.period / (cfg.velocity_filter + cfg.period)
-        self._com_velocity += blend * (com_velocity_raw - self._com_velocity)
+        self._com_velocity += self._blend * (com_velocity_raw - self._com_velocity)
         measured = zmp_from_ankle_ft(
-            ground_wrench, ft_position, ft_rotation, self.ft_height, self.min_normal_force
+            reading.ground_wrench, ft_position, ft_rotation, self.ft_height, self.min_normal_force
         )
-        contact = measured.in_contact
-        zmp_measured = measured.zmp[:2] if measured.valid else np.full(2, np.nan)
-        t4 = time.perf_counter()
+        return com, ft_position, ft_rotation, measured
 
-        # DCM feedback → desired ZMP inside the planned support polygon
+    def _desired_zmp(self, sample, com, feet_plan, contact_plan):
+        """Step 5, DCM part: ``p_d`` from the DCM error, kept inside the planned support polygon
+        shrunk by the margin. Returns the polygon, ξ − ξ_ref and p_d."""
+        cfg = self.config
         polygon = self._support_polygon(feet_plan, contact_plan)
         xi = com[:2] + self._com_velocity[:2] / self.omega
         xi_ref = sample.com_position[:2] + sample.com_velocity[:2] / self.omega
@@ -680,11 +734,13 @@ class WalkingController:
         zmp_desired = sample.zmp_model.copy()
         if cfg.dcm_feedback:
             zmp_desired += (1.0 + cfg.dcm_gain / self.omega) * dcm_error
-        zmp_desired = _clip_into_polygon(zmp_desired, polygon, cfg.zmp_margin)
-        alpha, cop = split_between_feet(zmp_desired, feet_plan[:, :2], single)
-        t5 = time.perf_counter()
+        return polygon, dcm_error, _clip_into_polygon(zmp_desired, polygon, cfg.zmp_margin)
 
-        # whole-body IK (6.89) on the reference configuration, stance foot as planned
+    def _whole_body_ik(self, sample, command: WalkingCommand):
+        """Step 4: (6.89) on the reference configuration, stance foot as planned; updates
+        q_ref, its velocity and filtered acceleration. Returns the IK result, v_ref and the CoM
+        target."""
+        cfg = self.config
         stance = C.SIDES[sample.stance_foot]
         com_target = np.array([*sample.com_position[:2], self.com_height])
         heading = _mean_heading(sample.feet_yaw)
@@ -716,11 +772,13 @@ class WalkingController:
         self._q_ref[3:7] /= np.linalg.norm(self._q_ref[3:7])
         v_ref = pin.difference(self._pin_model, q_prev, result.q) / cfg.period
         a_raw = (v_ref - self._v_ref) / cfg.period
-        self._a_ref += blend * (a_raw - self._a_ref)
+        self._a_ref += self._blend * (a_raw - self._a_ref)
         self._v_ref = v_ref
-        t6 = time.perf_counter()
+        return result, v_ref, com_target
 
-        # torque feed-forward: ground wrench m (c̈ − g) split by p_d, at the feet's CoPs
+    def _torque_feedforward(self, sample, command: WalkingCommand, result, v_ref, alpha, cop):
+        """Step 6: τ_ff (28,) from inverse dynamics with the ground wrench m (c̈ − g) (minus the
+        hand wrenches) split by p_d at the feet's CoPs. Returns τ_ff and that ground force."""
         force = self.mass * np.array([*sample.com_acceleration[:2], GRAVITY])
         frames, wrenches = [], []
         ik_frames = self.ik.data.oMf
@@ -738,59 +796,27 @@ class WalkingController:
             frames.append(self._sole_frames[k])
             wrenches.append(np.concatenate([f_k, cross3(arm, f_k)]))
         tau = self.model.inverse_dynamics_at(result.q, v_ref, self._a_ref, frames, wrenches)
-        tau_ff = tau[_NV_ROOT:]
-        t7 = time.perf_counter()
+        return tau[_NV_ROOT:].copy(), force
 
-        # foot damping: ankle torques (ground on foot, at the F/T frame, F/T axes) → Δθ
-        q_des = result.q[_NQ_ROOT:].copy()
-        if cfg.foot_damping:
-            for k in range(2):
-                if not (contact[k] and contact_plan[k] and alpha[k] > 0.0):
-                    self._ankle_offsets[k] *= 1.0 - cfg.period / cfg.ankle_time_constant
-                    continue
-                f_k = alpha[k] * force
-                arm = np.array([cop[k, 0], cop[k, 1], 0.0]) - ft_position[k]
-                desired = ft_rotation[k].T @ cross3(arm, f_k)  # (3,) in F/T axes
-                measured = ground_wrench[k, 3:]
-                # pitch about y, roll about x; the joint torque on the foot is −(ground torque)
-                error = np.array([measured[1] - desired[1], measured[0] - desired[0]])
-                rate = error / cfg.ankle_damping - self._ankle_offsets[k] / cfg.ankle_time_constant
-                self._ankle_offsets[k] = np.clip(
-                    self._ankle_offsets[k] + cfg.period * rate,
-                    -cfg.max_ankle_offset,
-                    cfg.max_ankle_offset,
-                )
-            q_des[_ANKLE_JOINTS] += self._ankle_offsets
-        t8 = time.perf_counter()
-
-        self._time += cfg.period
-        us = 1e6
-        timings = ControllerTimings(
-            estimation=(t4 - t3 + t1 - t0) * us,
-            planner=(t2 - t1) * us,
-            preview=(t3 - t2) * us,
-            ik=(t6 - t5) * us,
-            dynamics=(t7 - t6) * us,
-            feedback=(t5 - t4 + t8 - t7) * us,
-            total=(t8 - t0) * us,
-        )
-        diagnostics = WalkingDiagnostics(
-            time=self._time,
-            phase=sample.phase,
-            stance_foot=sample.stance_foot,
-            touchdown=sample.touchdown,
-            zmp_planned=sample.zmp_reference.copy(),
-            zmp_desired=zmp_desired,
-            zmp_measured=zmp_measured,
-            feet_in_contact=contact,
-            support_polygon=polygon,
-            feet_planned=feet_plan,
-            com_planned=com_target,
-            com_estimated=com,
-            com_velocity_estimated=self._com_velocity.copy(),
-            dcm_error=dcm_error,
-            ankle_offsets=self._ankle_offsets.copy(),
-            ik_error=result.max_error,
-            timings=timings,
-        )
-        return WalkingOutput(q_des, v_ref[_NV_ROOT:].copy(), tau_ff.copy(), diagnostics)
+    def _foot_damping(self, ground_wrench, contact, alpha, cop, force, ft_position, ft_rotation):
+        """Step 5, foot damping: each loaded, planned-in-contact foot's ankle offsets Δθ move so
+        that its F/T torque (ground on foot, F/T axes) tracks its share of p_d; the others relax
+        to zero. Returns the offsets (2, 2) [rad], rows right, left; pitch, roll."""
+        cfg = self.config
+        for k in range(2):
+            if not contact[k]:
+                self._ankle_offsets[k] *= 1.0 - cfg.period / cfg.ankle_time_constant
+                continue
+            f_k = alpha[k] * force
+            arm = np.array([cop[k, 0], cop[k, 1], 0.0]) - ft_position[k]
+            desired = ft_rotation[k].T @ cross3(arm, f_k)  # (3,) in F/T axes
+            measured = ground_wrench[k, 3:]
+            # pitch about y, roll about x; the joint torque on the foot is −(ground torque)
+            error = np.array([measured[1] - desired[1], measured[0] - desired[0]])
+            rate = error / cfg.ankle_damping - self._ankle_offsets[k] / cfg.ankle_time_constant
+            self._ankle_offsets[k] = np.clip(
+                self._ankle_offsets[k] + cfg.period * rate,
+                -cfg.max_ankle_offset,
+                cfg.max_ankle_offset,
+            )
+        return self._ankle_offsets
