@@ -22,7 +22,7 @@ from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.scene import Scene, SceneConfig
 from coop_envs.sim.sensors import SensorReading, SensorReadout
-from coop_envs.walking.footsteps import Foot
+from coop_envs.walking.footsteps import Foot, mean_heading
 from coop_envs.walking.support import signed_distance, support_polygon
 
 
@@ -258,6 +258,6 @@ def test_reference_pose_mode_steps_to_the_reference(scene, humanoid):
 
 
 def test_mean_heading_has_no_jump_at_pi():
-    assert walking._mean_heading([3.1, -3.1]) == pytest.approx(-np.pi)
-    assert walking._mean_heading([0.1, 0.3]) == pytest.approx(0.2)
-    assert walking._mean_heading([-3.0, 2.9]) == pytest.approx(2.9 + 0.5 * (2 * np.pi - 5.9))
+    assert mean_heading([3.1, -3.1]) == pytest.approx(-np.pi)
+    assert mean_heading([0.1, 0.3]) == pytest.approx(0.2)
+    assert mean_heading([-3.0, 2.9]) == pytest.approx(2.9 + 0.5 * (2 * np.pi - 5.9))

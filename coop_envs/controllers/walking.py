@@ -58,7 +58,7 @@ from coop_envs.walking.footsteps import (
     StepLimits,
     SupportPhase,
     footsteps_from_velocity,
-    wrap_angle,
+    mean_heading,
 )
 from coop_envs.walking.gait import GaitConfig, WalkingPatternGenerator
 from coop_envs.walking.planner import FootstepPlanner, PlannerConfig
@@ -328,11 +328,6 @@ def split_between_feet(zmp, feet_xy, single_support_foot: Foot | None):
     return np.array([1.0 - t, t]), feet_xy + offset
 
 
-def _mean_heading(yaw) -> float:
-    """Mean of two headings [rad], through their wrapped difference (no jump at ±π)."""
-    return float(wrap_angle(yaw[0] + 0.5 * wrap_angle(yaw[1] - yaw[0])))
-
-
 def _yaw_rotation(yaw: float) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -536,7 +531,7 @@ class WalkingController:
         )
         self._gait = WalkingPatternGenerator(feet_plan, gait_config, com_position=com[:2])
         middle = 0.5 * (feet_plan[0, :2] + feet_plan[1, :2])
-        heading = _mean_heading(feet_plan[:, 2])
+        heading = mean_heading(feet_plan[:, 2])
         self._planner = FootstepPlanner.from_grasp(
             np.array([*middle, heading]), feet_plan, self.planner_config
         )
@@ -743,7 +738,7 @@ class WalkingController:
         cfg = self.config
         stance = C.SIDES[sample.stance_foot]
         com_target = np.array([*sample.com_position[:2], self.com_height])
-        heading = _mean_heading(sample.feet_yaw)
+        heading = mean_heading(sample.feet_yaw)
         # the other foot always tracks its planned pose (zero error in double support), so that
         # no drift of a held foot is released as a jump at lift-off
         other = sample.stance_foot.other

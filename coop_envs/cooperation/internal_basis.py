@@ -27,7 +27,7 @@ from typing import Literal
 import numpy as np
 
 from coop_envs._validation import ShapeError, check_finite
-from coop_envs.cooperation.load_sharing import _check_arm_count, sum_matrix
+from coop_envs.cooperation.load_sharing import check_arm_count, sum_matrix
 
 __all__ = [
     "DependentDefinitionsError",
@@ -125,7 +125,7 @@ def definition_coefficients(p: int, definitions, weighting: Weighting = "half") 
         InternalWrenchDefinitionError: a definition is not a pair of non-empty, disjoint groups
             of arm indices in 0 … p − 1.
     """
-    p = _check_arm_count(p, 2)
+    p = check_arm_count(p, 2)
     if weighting not in ("half", "balanced"):
         raise ValueError(f"weighting must be 'half' or 'balanced', got {weighting!r}")
     checked = _check_definitions(p, definitions)

@@ -22,6 +22,7 @@ from coop_envs._validation import ShapeError, as_finite_array
 
 __all__ = [
     "LoadSharingError",
+    "check_arm_count",
     "check_weights",
     "distribute_wrench",
     "load_sharing_inverse",
@@ -37,7 +38,8 @@ class LoadSharingError(ValueError):
     """Load-sharing coefficients that are negative or do not sum to one, (6.48)."""
 
 
-def _check_arm_count(p, minimum: int = 1) -> int:
+def check_arm_count(p, minimum: int = 1) -> int:
+    """``p`` as an int after checking that it is a number of arms ≥ ``minimum``."""
     if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < minimum:
         raise ValueError(f"p (the number of arms) must be an integer ≥ {minimum}, got {p!r}")
     return int(p)
@@ -49,7 +51,7 @@ def sum_matrix(p: int) -> np.ndarray:
     Raises:
         ValueError: ``p`` is not an integer ≥ 1.
     """
-    p = _check_arm_count(p)
+    p = check_arm_count(p)
     return np.tile(np.eye(6), (1, p))  # (6, 6p)
 
 

@@ -29,7 +29,7 @@ from typing import NamedTuple
 import numpy as np
 
 from coop_envs._validation import ShapeError, as_finite_array
-from coop_envs.cooperation.load_sharing import _check_arm_count
+from coop_envs.cooperation.load_sharing import check_arm_count
 
 __all__ = [
     "RankDeficientLinkageError",
@@ -89,7 +89,7 @@ class VirtualLinkage(NamedTuple):
 
 def linkage_pairs(p: int) -> tuple[tuple[int, int], ...]:
     """All pC2 pairs of p grasp points in the chapter's order: ring first, then the rest."""
-    p = _check_arm_count(p, 2)
+    p = check_arm_count(p, 2)
     ring = [(0, 1)] if p == 2 else [(i, (i + 1) % p) for i in range(p)]
     ring_set = {frozenset(pair) for pair in ring}
     rest = [(i, j) for i in range(p) for j in range(i + 1, p) if frozenset((i, j)) not in ring_set]

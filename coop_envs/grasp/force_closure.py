@@ -38,7 +38,7 @@ from scipy.spatial import ConvexHull, QhullError
 from coop_envs._validation import as_finite_array
 from coop_envs.grasp._positive_span import positively_spans
 from coop_envs.grasp.contacts import Contact, ContactModel
-from coop_envs.grasp.grasp_matrix import _check_contacts, grasp_matrix
+from coop_envs.grasp.grasp_matrix import check_contacts, grasp_matrix
 
 __all__ = [
     "CONES",
@@ -104,7 +104,7 @@ def primitive_wrenches(
         cone: ``"inscribed"`` or ``"circumscribed"`` pyramid.
         length_scale: L [m], the moment rows are divided by it.
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     edges = _check_edges(edges)
     cone = _check_cone(cone)
     length_scale = _check_length(length_scale)
@@ -173,7 +173,7 @@ def support_function(contacts: Sequence[Contact], direction, length_scale: float
     ``max(‖a_f‖_∞, L ‖a_m‖_∞)`` firm; h is the largest. The exact ε is ``min_{‖u‖=1} h(u)``,
     so any ``h(u)/‖u‖`` bounds it from above.
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     length_scale = _check_length(length_scale)
     u = as_finite_array(direction, (6,), "direction")
     scaled = np.concatenate([u[:3], u[3:] / length_scale])

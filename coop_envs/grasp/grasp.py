@@ -10,7 +10,7 @@ from coop_envs._validation import as_finite_array
 from coop_envs.grasp import force_closure
 from coop_envs.grasp.contacts import Contact
 from coop_envs.grasp.form_closure import first_order_form_closure
-from coop_envs.grasp.grasp_matrix import _check_contacts, grasp_matrix, hand_jacobian
+from coop_envs.grasp.grasp_matrix import check_contacts, grasp_matrix, hand_jacobian
 
 __all__ = ["Grasp"]
 
@@ -34,7 +34,7 @@ class Grasp:
     """
 
     def __init__(self, contacts: Sequence[Contact], length_scale: float | None = None) -> None:
-        self.contacts = _check_contacts(contacts)
+        self.contacts = check_contacts(contacts)
         matrix = grasp_matrix(self.contacts)  # (6, c)
         matrix.setflags(write=False)
         self.grasp_matrix = matrix

@@ -22,6 +22,7 @@ from coop_envs.grasp.contacts import Contact
 from coop_envs.spatial import check_rotation, twist_transform
 
 __all__ = [
+    "check_contacts",
     "contact_frame_jacobian",
     "grasp_matrix",
     "hand_jacobian",
@@ -49,7 +50,7 @@ def grasp_matrix(contacts: Sequence[Contact]) -> np.ndarray:
     rows ``wrench_rows`` of ``^{Dk}Xᵀ`` = (6.38): a wrench component at D_k in {D_k} mapped to
     O_O in {W}.
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     blocks = [
         partial_grasp_matrix(k.rotation, k.position)[list(k.model.wrench_rows)] for k in contacts
     ]
@@ -85,7 +86,7 @@ def hand_jacobian(contacts: Sequence[Contact], finger_jacobians: Sequence) -> np
         ShapeError: the number of Jacobians differs from the number of contacts, or one is not
             (6, n_k).
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     if len(finger_jacobians) != len(contacts):
         raise ShapeError(
             f"finger_jacobians must hold one (6, n_k) array per contact ({len(contacts)}), "
@@ -123,7 +124,9 @@ def object_wrench(grasp_matrix_world, contact_components) -> np.ndarray:
     return g @ components
 
 
-def _check_contacts(contacts) -> tuple[Contact, ...]:
+def check_contacts(contacts) -> tuple[Contact, ...]:
+    """The contacts as a tuple after checking that there is at least one and each is a
+    :class:`~coop_envs.grasp.contacts.Contact`."""
     contacts = tuple(contacts)
     if not contacts:
         raise ValueError("a grasp needs at least one contact, got none")

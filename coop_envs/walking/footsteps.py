@@ -31,6 +31,7 @@ __all__ = [
     "SupportPhase",
     "ZmpReference",
     "footsteps_from_velocity",
+    "mean_heading",
     "plan_segments",
     "planar_rotation",
     "samples_in",
@@ -66,6 +67,11 @@ class SupportPhase(IntEnum):
 def wrap_angle(angle):
     """Wrap an angle (or array of angles) [rad] to [−π, π)."""
     return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def mean_heading(yaw) -> float:
+    """Mean of two headings [rad], through their wrapped difference (no jump at ±π)."""
+    return float(wrap_angle(yaw[0] + 0.5 * wrap_angle(yaw[1] - yaw[0])))
 
 
 def planar_rotation(yaw: float) -> np.ndarray:
