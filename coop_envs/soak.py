@@ -1,0 +1,222 @@
+"""Long random-action runs of the carrying environment: ``python -m coop_envs.soak``.
+
+::
+
+    python -m coop_envs.soak [--steps 100000] [--robots 2 4] [--hand-scales 1 40]
+        [--max-cycles 50] [--seed 0] [--json PATH]
+
+For each team size and each hand-bound scale, ``--steps`` decision steps of ``carry_v0`` with
+seeded uniform random actions in [−1, 1] (each episode reset with the next seed). A scale k
+multiplies the default hand-residual bounds (:class:`~coop_envs.envs.config.EnvConfig`
+``hand_position_bound``, ``hand_rotation_bound``) by k: at 40 the hands are thrown against the
+stiff grasp, which provokes grasp overloads, falls and unstable simulations, the episode ends
+the environment must detect and report.
+
+It counts, and the run passes only when the first three are zero:
+
+* exceptions raised by ``reset`` or ``step`` (the first few are kept, with their message);
+* non-finite observations or rewards handed to the agents;
+* episode ends without a reason: a termination whose ``infos[agent]["termination_reason"]``
+  is None (a truncation at ``max_cycles`` is an end with reason ``"truncated"``);
+
+and it reports the episode ends by reason and the resident memory (RSS): its growth from the
+10th reset to the last must stay within 50 MB when there are at least 1 000 resets.
+
+A benchmark, not a unit test: with the defaults it runs for hours on one core.
+``tests/test_soak.py`` runs it with a tiny budget.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import resource
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from coop_envs.envs.config import ACTION_SIZE, EnvConfig
+from coop_envs.envs.parallel_env import CarryParallelEnv
+
+__all__ = ["RSS_LIMIT_MB", "main", "resident_mb", "soak"]
+
+RSS_LIMIT_MB = 50.0
+"""Allowed RSS growth from the 10th reset to the last [MB], with at least 1 000 resets."""
+_BASELINE_RESET = 10
+_KEPT_ERRORS = 5
+
+
+def resident_mb() -> float:
+    """The process's resident memory now [MB] (``/proc/self/statm``; the peak from
+    ``getrusage`` where ``/proc`` is missing)."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+    except (OSError, IndexError, ValueError):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return pages * resource.getpagesize() / 2**20
+
+
+def _scaled_hand_bounds(scale: float) -> dict:
+    defaults = EnvConfig()
+    return {
+        "hand_position_bound": tuple(float(scale * b) for b in defaults.hand_position_bound),
+        "hand_rotation_bound": float(scale * defaults.hand_rotation_bound),
+    }
+
+
+def soak(n_robots: int, steps: int, hand_scale: float = 1.0, max_cycles: int = 50, seed: int = 0):
+    """Run ``steps`` random-action steps (module docstring) and return the counts as a dict."""
+    if steps < 1 or max_cycles < 1:
+        raise ValueError(f"steps and max_cycles must be ≥ 1, got {steps} and {max_cycles}")
+    if not (math.isfinite(hand_scale) and hand_scale > 0):
+        raise ValueError(f"hand_scale must be a positive number, got {hand_scale}")
+    env = CarryParallelEnv(
+        n_robots=n_robots, max_cycles=max_cycles, **_scaled_hand_bounds(hand_scale)
+    )
+    rng = np.random.default_rng(seed)
+    reasons: Counter[str] = Counter()
+    errors: list[str] = []
+    counts = {"exceptions": 0, "nonfinite_observations": 0, "nonfinite_rewards": 0}
+    counts["ends_without_reason"] = 0
+    rss: list[float] = []
+    resets = 0
+    episode_seed = seed
+    wall0 = time.perf_counter()
+
+    def reset() -> bool:
+        nonlocal resets, episode_seed
+        try:
+            observations, _ = env.reset(seed=episode_seed)
+        except Exception as error:  # a soak counts every failure instead of stopping
+            counts["exceptions"] += 1
+            if len(errors) < _KEPT_ERRORS:
+                errors.append(f"reset(seed={episode_seed}): {type(error).__name__}: {error}")
+            episode_seed += 1
+            return False
+        episode_seed += 1
+        resets += 1
+        rss.append(resident_mb())
+        if not all(np.all(np.isfinite(o)) for o in observations.values()):
+            counts["nonfinite_observations"] += 1
+        return True
+
+    live = reset()
+    for _ in range(steps):
+        if not live:
+            live = reset()
+            continue
+        actions = {a: rng.uniform(-1.0, 1.0, ACTION_SIZE).astype(np.float32) for a in env.agents}
+        try:
+            observations, rewards, terminations, truncations, infos = env.step(actions)
+        except Exception as error:
+            counts["exceptions"] += 1
+            if len(errors) < _KEPT_ERRORS:
+                errors.append(
+                    f"step (episode seed {episode_seed - 1}): {type(error).__name__}: {error}"
+                )
+            live = reset()
+            continue
+        if not all(np.all(np.isfinite(o)) for o in observations.values()):
+            counts["nonfinite_observations"] += 1
+        if not all(math.isfinite(r) for r in rewards.values()):
+            counts["nonfinite_rewards"] += 1
+        if not env.agents:
+            agent = next(iter(infos))
+            reason = infos[agent]["termination_reason"]
+            if terminations[agent]:
+                reasons[_reason_class(reason)] += 1
+                counts["ends_without_reason"] += reason is None
+            elif truncations[agent]:
+                reasons["truncated"] += 1
+            else:
+                counts["ends_without_reason"] += 1
+            live = reset()
+    wall = time.perf_counter() - wall0
+    growth = rss[-1] - rss[min(_BASELINE_RESET, len(rss)) - 1] if rss else 0.0
+    checked = resets >= 1000
+    passed = (
+        counts["exceptions"] == 0
+        and counts["nonfinite_observations"] == 0
+        and counts["nonfinite_rewards"] == 0
+        and counts["ends_without_reason"] == 0
+        and (not checked or growth <= RSS_LIMIT_MB)
+    )
+    return {
+        "robots": n_robots,
+        "hand_scale": hand_scale,
+        "steps": steps,
+        "max_cycles": max_cycles,
+        "seed": seed,
+        "resets": resets,
+        "episode_ends": dict(sorted(reasons.items())),
+        **counts,
+        "errors": errors,
+        "rss_mb_first": rss[0] if rss else None,
+        "rss_mb_last": rss[-1] if rss else None,
+        "rss_growth_mb": growth,
+        "rss_checked": checked,
+        "wall_s": wall,
+        "steps_per_s": steps / wall,
+        "passed": passed,
+    }
+
+
+def _reason_class(reason: str | None) -> str:
+    """``"fall: humanoid_0, humanoid_1"`` → ``"fall"``; ``"unstable: <why>"`` keeps its why."""
+    if reason is None:
+        return "none"
+    return "fall" if reason.startswith("fall:") else reason
+
+
+def _table(results: list[dict]) -> str:
+    lines = [
+        "| robots | hand scale | steps | resets | exceptions | non-finite obs / rewards | "
+        "ends without reason | episode ends by reason | RSS growth [MB] | passed |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        ends = ", ".join(f"{k} {v}" for k, v in r["episode_ends"].items()) or "–"
+        growth = f"{r['rss_growth_mb']:.1f}" + ("" if r["rss_checked"] else " (< 1000 resets)")
+        lines.append(
+            f"| {r['robots']} | {r['hand_scale']:g} | {r['steps']} | {r['resets']} | "
+            f"{r['exceptions']} | {r['nonfinite_observations']} / {r['nonfinite_rewards']} | "
+            f"{r['ends_without_reason']} | {ends} | {growth} | {'yes' if r['passed'] else 'NO'} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m coop_envs.soak", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("--steps", type=int, default=100_000, help="decision steps per run")
+    parser.add_argument("--robots", type=int, nargs="+", choices=(2, 4), default=[2, 4])
+    parser.add_argument("--hand-scales", type=float, nargs="+", default=[1.0, 40.0])
+    parser.add_argument("--max-cycles", type=int, default=50, help="decision steps per episode")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", metavar="PATH", help="also write the counts as JSON")
+    args = parser.parse_args(argv)
+    if args.steps < 1 or args.max_cycles < 1:
+        parser.error("--steps and --max-cycles must be ≥ 1")
+    if any(not (math.isfinite(k) and k > 0) for k in args.hand_scales):
+        parser.error(f"--hand-scales must be positive numbers, got {args.hand_scales}")
+    results = [
+        soak(n, args.steps, k, args.max_cycles, args.seed)
+        for n in args.robots
+        for k in args.hand_scales
+    ]
+    print(_table(results))
+    for r in results:
+        for message in r["errors"]:
+            print(f"{r['robots']} robots, scale {r['hand_scale']:g}: {message}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=2))
+    return 0 if all(r["passed"] for r in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

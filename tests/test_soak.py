@@ -1,0 +1,50 @@
+"""Tests of coop_envs.soak: a tiny soak run at the default and at 40× hand bounds."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from coop_envs import soak
+
+
+def test_tiny_soak_counts_every_episode_end():
+    result = soak.soak(2, steps=40, hand_scale=40.0, max_cycles=8, seed=1)
+    assert result["passed"], result
+    assert result["exceptions"] == result["nonfinite_observations"] == 0
+    assert result["nonfinite_rewards"] == result["ends_without_reason"] == 0
+    ends = sum(result["episode_ends"].values())
+    # every episode that ended was counted with its reason, and each end was followed by a reset
+    assert ends >= 4 and result["resets"] == ends + 1
+    assert result["rss_checked"] is False  # fewer than 1 000 resets: growth reported, not judged
+    assert result["steps"] == 40 and result["robots"] == 2
+
+
+def test_soak_command_line_writes_json(tmp_path, capsys):
+    path = tmp_path / "soak.json"
+    code = soak.main(
+        [
+            "--steps",
+            "12",
+            "--robots",
+            "2",
+            "--max-cycles",
+            "6",
+            "--hand-scales",
+            "1",
+            "--json",
+            str(path),
+        ]
+    )
+    assert code == 0
+    (result,) = json.loads(path.read_text())
+    assert result["episode_ends"] == {"truncated": 2}
+    assert "| 2 | 1 | 12 |" in capsys.readouterr().out
+
+
+def test_soak_rejects_bad_arguments():
+    with pytest.raises(ValueError, match=r"hand_scale must be a positive number, got -1"):
+        soak.soak(2, steps=1, hand_scale=-1)
+    with pytest.raises(SystemExit):
+        soak.main(["--steps", "0"])
