@@ -1,16 +1,49 @@
-"""The ``coop-envs`` command line.
+"""The ``coop-envs`` command line: every command of the project under one entry point.
 
 * ``coop-envs demo``: two humanoids carry the box under the analytic symmetry-type controller
   for a few seconds; writes the metrics (JSON) and the plots (PNG) to ``--out``.
 * ``coop-envs report``: the chapter's case studies of §6.2–§6.3 computed by the library.
+* ``coop-envs train | evaluate | walk | walk-sweep | carry | bench | soak``: the same as
+  ``python -m`` of the module in :data:`DELEGATED`, with the same arguments (``coop-envs
+  train --help`` prints that module's help).
+
+The delegated modules are imported by name when their command runs, so the package's lower
+layers import nothing of ``baselines`` or ``training``, and ``train``/``evaluate`` need the
+``train`` extra only when they are used.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 from pathlib import Path
+
+DELEGATED = {
+    "train": ("training.train", "train a residual policy (PPO)"),
+    "evaluate": ("training.evaluate", "evaluate a trained policy against the analytic controller"),
+    "walk": ("baselines.walk", "one humanoid stands, then walks (closed loop)"),
+    "walk-sweep": ("baselines.walk_sweep", "the walking targets over seeds 0–9"),
+    "carry": ("baselines.evaluate", "a carrying episode, or --compare the three controllers"),
+    "bench": ("coop_envs.bench", "environment speed, or --against a commit"),
+    "soak": ("coop_envs.soak", "long random-action runs: exceptions, NaNs, memory"),
+}
+"""Command → (module whose ``main(argv)`` runs it, one-line help)."""
+
+
+def _delegate(command: str, argv: list[str]) -> int:
+    module_name = DELEGATED[command][0]
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as error:
+        print(
+            f"coop-envs {command} needs {error.name!r}, which is not installed; install the "
+            "training extra: pip install 'coop-envs[train]'",
+            file=sys.stderr,
+        )
+        return 2
+    return int(module.main(argv) or 0)
 
 
 def _demo(out: str, duration: float, seed: int) -> int:
@@ -38,6 +71,9 @@ def _demo(out: str, duration: float, seed: int) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in DELEGATED:  # every later argument belongs to the module
+        return _delegate(argv[0], argv[1:])
     parser = argparse.ArgumentParser(prog="coop-envs", description=__doc__.split("\n\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
     demo = commands.add_parser("demo", help="a short symmetry-type carry by two humanoids")
@@ -48,6 +84,8 @@ def main(argv: list[str] | None = None) -> int:
         "report", help="compute the case studies of §6.2–§6.3 with the library and print them"
     )
     report.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    for name, (module, help_text) in DELEGATED.items():
+        commands.add_parser(name, help=f"{help_text} (python -m {module})", add_help=False)
     args = parser.parse_args(argv)
     if args.command == "demo":
         return _demo(args.out, args.duration, args.seed)

@@ -1,9 +1,12 @@
-"""The command line: `coop-envs report` (every case study agrees) and `coop-envs demo`."""
+"""The command line: `coop-envs report` (every case study agrees), `coop-envs demo`, and the
+commands delegated to the modules (`coop-envs train`, `bench`, ...)."""
 
 import json
 
+import pytest
+
 from coop_envs.case_studies import compute_case_studies
-from coop_envs.cli import main
+from coop_envs.cli import DELEGATED, main
 
 
 def test_every_case_study_agrees_with_the_chapter():
@@ -32,3 +35,28 @@ def test_demo_command_writes_metrics_and_plots(tmp_path, capsys):
         "zmp_x_symmetry_robot0.png",
         "zmp_x_symmetry_robot1.png",
     ]
+
+
+def test_help_lists_every_command(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    for command in ("demo", "report", *DELEGATED):
+        assert command in out
+    assert set(DELEGATED) == {"train", "evaluate", "walk", "walk-sweep", "carry", "bench", "soak"}
+
+
+@pytest.mark.parametrize("command", sorted(DELEGATED))
+def test_delegated_commands_take_the_module_arguments(command, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([command, "--help"])
+    assert exit_info.value.code == 0
+    assert f"usage: python -m {DELEGATED[command][0]}" in capsys.readouterr().out
+
+
+def test_delegated_command_errors_are_the_module_errors(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["soak", "--steps", "0"])
+    assert exit_info.value.code == 2
+    assert "--steps and --max-cycles must be ≥ 1" in capsys.readouterr().err
