@@ -52,6 +52,8 @@ def test_training_writes_model_config_logs_and_checkpoints(run):
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
         "ppo_128_steps.zip",
         "ppo_64_steps.zip",
+        "ppo_state_128_steps.pkl",
+        "ppo_state_64_steps.pkl",
         "ppo_vecnormalize_128_steps.pkl",
         "ppo_vecnormalize_64_steps.pkl",
     ]

@@ -10,4 +10,6 @@
   residual (the analytic controller) on the same seeds, with ``baselines.evaluate``'s metrics,
   markdown table and plots.
 * :mod:`training.paths` — where a run's files lie (the normaliser statistics beside a model).
+* :mod:`training.checkpoints` — checkpoints a killed run resumes from (``--resume``): model,
+  normaliser, generators and callback state, written atomically; damaged files refused by name.
 """

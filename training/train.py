@@ -6,6 +6,7 @@
     python -m training.train --env carry_v0 --robots 2 --timesteps N --seed S --out runs/NAME
         [--config training/hyperparams/ppo.yaml] [--n-envs K] [--device auto|cpu|cuda]
         [--set ppo.n_steps=64 --set env_kwargs.max_cycles=200 ...] [--no-progress-bar]
+    python -m training.train --resume runs/NAME [--timesteps N]
 
 The humanoids are the slots of one SB3 VecEnv (:class:`~training.vec_env.ParallelEnvVecEnv`:
 ``n_envs`` environment copies in subprocesses, ``n_robots`` slots each, one shared policy), with
@@ -15,12 +16,19 @@ time-outs kept apart from terminations so that PPO bootstraps on them. ``N`` cou
 ``--out`` receives: ``config.yaml`` (the resolved configuration, written before training starts),
 ``model.zip``, ``best_model.zip`` (best mean return of the periodic evaluations), each with its
 observation/return normalisation statistics beside it (``model.vecnormalize.pkl``,
-``best_model.vecnormalize.pkl``: SB3's ``VecNormalize``), ``checkpoints/`` (the same pairs),
+``best_model.vecnormalize.pkl``: SB3's ``VecNormalize``), ``checkpoints/`` (the same pairs plus
+the generators' and callbacks' state, :mod:`training.checkpoints`),
 ``tb/`` (TensorBoard: SB3's losses and rollout statistics, ``eval/*`` — the internal-force peak
 and spikes, the ZMP margin minimum, falls, tracking error, return — and ``throughput/*``),
 ``evaluations.json`` (the first row is the starting policy) and ``summary.json`` (throughput,
 wall time).
 Hyperparameters come from the YAML file keyed by env id; ``--set`` overrides any entry.
+
+``--resume runs/NAME`` goes on with a run that was stopped or killed: from its newest complete
+checkpoint, with the run's own resolved ``config.yaml`` (not the YAML file as it is now), until
+its budget (or a new ``--timesteps``). The step counter, the optimiser's state, the normaliser's
+statistics, the random-number generators and the evaluation history carry over; the
+environment copies start new episodes.
 
 Two choices make PPO usable on a residual of a stiff grasp (both on by default, both in the
 YAML): ``normalize`` (running mean/variance of the observations — hand wrenches of hundreds of
@@ -46,6 +54,13 @@ import yaml
 
 from coop_envs.carry_v0 import parallel_env
 from coop_envs.envs.config import EnvConfigError
+from training.checkpoints import (
+    CheckpointError,
+    latest_checkpoint,
+    load_checkpoint,
+    save_checkpoint,
+    set_rng_state,
+)
 from training.evaluate import policy_function, run_episode
 from training.paths import normalizer_path
 
@@ -55,6 +70,7 @@ __all__ = [
     "TrainConfigError",
     "load_config",
     "main",
+    "resume_args",
     "train",
 ]
 
@@ -104,6 +120,9 @@ class TrainArgs:
     """Show SB3's progress bar (tqdm and rich)."""
     subprocess: bool = True
     """Run the copies in subprocesses (False: in this process, for debugging)."""
+    resume: bool = False
+    """Go on from the newest checkpoint in ``out`` with the run's ``config.yaml`` (see
+    :func:`resume_args`), instead of starting anew."""
 
     def __post_init__(self) -> None:
         if self.env not in ENV_IDS:
@@ -215,14 +234,15 @@ def _save(model, path: Path) -> None:
         normalizer.save(str(normalizer_path(path)))
 
 
-def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents: int):
-    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
+    from stable_baselines3.common.callbacks import BaseCallback
 
     class Throughput(BaseCallback):
         """Environment steps per second, overall and while collecting rollouts."""
 
         def _on_training_start(self) -> None:
             self.start = time.perf_counter()
+            self.start_timesteps = self.num_timesteps  # nonzero when resumed
             self.collect_s = 0.0
             self.collected = 0
 
@@ -245,7 +265,8 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
 
         @property
         def env_steps_per_s(self) -> float:
-            return self.num_timesteps / n_agents / max(self.wall_s, 1e-9)
+            steps = self.num_timesteps - self.start_timesteps
+            return steps / n_agents / max(self.wall_s, 1e-9)
 
         @property
         def collect_env_steps_per_s(self) -> float:
@@ -265,8 +286,18 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
             self.best = -np.inf
 
         def _on_training_start(self) -> None:
-            if self.seeds:  # step 0: the starting policy (the analytic controller when zero-init)
+            # step 0: the starting policy (the analytic controller when zero-init); a resumed
+            # run has its history
+            if self.seeds and not self.history:
                 self.evaluate()
+
+        def state(self) -> dict:
+            return {"history": list(self.history), "best": self.best, "next": self.next}
+
+        def restore(self, state: dict) -> None:
+            self.history = list(state["history"])
+            self.best = state["best"]
+            self.next = state["next"]
 
         def _on_step(self) -> bool:
             if self.num_timesteps >= self.next and self.seeds:
@@ -306,13 +337,29 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, num_envs: int, n_agents
                 self.best = row["return_mean"]
                 _save(self.model, out / "best_model.zip")
 
-    checkpoint = CheckpointCallback(
-        save_freq=max(int(entry["checkpoint_every"]) // num_envs, 1),
-        save_path=str(out / "checkpoints"),
-        name_prefix="ppo",
-        save_vecnormalize=True,
-    )
-    return Throughput(), CarryEval(), checkpoint
+    class Checkpoint(BaseCallback):
+        """Every ``checkpoint_every`` agent steps: :func:`training.checkpoints.save_checkpoint`
+        with the evaluation's state."""
+
+        def __init__(self, evaluation: CarryEval) -> None:
+            super().__init__()
+            self.every = max(int(entry["checkpoint_every"]), 1)
+            self.evaluation = evaluation
+            self.next = self.every
+
+        def _on_training_start(self) -> None:
+            self.next = (self.num_timesteps // self.every + 1) * self.every
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next:
+                self.next += self.every
+                save_checkpoint(
+                    self.model, out / "checkpoints", {"evaluation": self.evaluation.state()}
+                )
+            return True
+
+    evaluation = CarryEval()
+    return Throughput(), evaluation, Checkpoint(evaluation)
 
 
 def train(args: TrainArgs) -> dict:
@@ -320,21 +367,34 @@ def train(args: TrainArgs) -> dict:
     import stable_baselines3
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from training.vec_env import ParallelEnvVecEnv
 
-    entry = load_config(args.config, args.env, args.overrides)
-    n_envs = args.n_envs if args.n_envs is not None else int(entry["n_envs"])
-    env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
+    out = Path(args.out)
+    if args.resume:
+        saved = _saved_config(out)
+        entry = {k: saved[k] for k in _RESUMED_SECTIONS}
+        n_envs = int(saved["n_envs"])
+        env_kwargs = dict(saved["env_kwargs"])
+        normalized = bool(entry["normalize"]["obs"] or entry["normalize"]["reward"])
+        checkpoint_path = latest_checkpoint(out / "checkpoints", normalized)
+        if checkpoint_path is None:
+            raise TrainConfigError(
+                f"--resume {out}: no complete checkpoint in {out / 'checkpoints'} (each needs "
+                "ppo_N_steps.zip, ppo_state_N_steps.pkl and, when normalising, "
+                "ppo_vecnormalize_N_steps.pkl); start the run anew instead"
+            )
+    else:
+        entry = load_config(args.config, args.env, args.overrides)
+        n_envs = args.n_envs if args.n_envs is not None else int(entry["n_envs"])
+        env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
     try:  # invalid keyword arguments fail here, before any subprocess starts
         parallel_env(**env_kwargs)
     except EnvConfigError as error:
         raise TrainConfigError(f"env_kwargs: {error}") from error
     device = _device(args.device)
     ppo = _ppo_kwargs(entry["ppo"])
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     resolved = {
         "args": {**asdict(args), "overrides": list(args.overrides)},
@@ -353,10 +413,19 @@ def train(args: TrainArgs) -> dict:
             "numpy": np.__version__,
         },
     }
-    (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
+    if not args.resume:
+        (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
     env_fn = functools.partial(parallel_env, **env_kwargs)
     venv = VecMonitor(ParallelEnvVecEnv([env_fn] * n_envs, subprocess=args.subprocess))
     norm = entry["normalize"]
+    if args.resume:
+        try:
+            model, state = load_checkpoint(checkpoint_path, venv, device)
+        except CheckpointError:
+            venv.close()
+            raise
+        venv = model.get_env()
+        return _learn(model, venv, args, out, entry, env_kwargs, n_envs, device, state)
     if norm["obs"] or norm["reward"]:
         venv = VecNormalize(
             venv,
@@ -379,20 +448,37 @@ def train(args: TrainArgs) -> dict:
         if entry["zero_init_action"]:
             torch.nn.init.zeros_(model.policy.action_net.weight)
             torch.nn.init.zeros_(model.policy.action_net.bias)
-        throughput, evaluation, checkpoint = _callbacks(
-            out, entry, env_kwargs, venv.num_envs, args.robots
-        )
+    except BaseException:
+        venv.close()
+        raise
+    return _learn(model, venv, args, out, entry, env_kwargs, n_envs, device, None)
+
+
+def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, n_envs, device, state):
+    """Train ``model`` up to ``args.timesteps`` agent steps (from a checkpoint's ``state`` when
+    resuming) and write the outputs; closes ``venv``."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    try:
+        throughput, evaluation, checkpoint = _callbacks(out, entry, env_kwargs, args.robots)
+        resumed_from = None
+        if state is not None:
+            resumed_from = int(model.num_timesteps)
+            evaluation.restore(state["callbacks"]["evaluation"])
+            set_rng_state(state["rng"])  # after SB3 reseeded them while loading the model
         wall0 = time.perf_counter()
         model.learn(
-            args.timesteps,
+            max(args.timesteps - int(model.num_timesteps), 0),
             callback=CallbackList([throughput, evaluation, checkpoint]),
             progress_bar=args.progress_bar,
+            reset_num_timesteps=state is None,
         )
         wall = time.perf_counter() - wall0
         _save(model, out / "model.zip")
     finally:
         venv.close()
     summary = {
+        "resumed_from": resumed_from,
         "agent_steps": int(model.num_timesteps),
         "env_steps": int(model.num_timesteps) // args.robots,
         "n_envs": n_envs,
@@ -407,15 +493,55 @@ def train(args: TrainArgs) -> dict:
     return summary
 
 
+_RESUMED_SECTIONS = (
+    "checkpoint_every",
+    "eval_every",
+    "eval_episodes",
+    "eval_seed",
+    "normalize",
+    "zero_init_action",
+    "ppo",
+)
+
+
+def _saved_config(out: Path) -> dict:
+    path = out / "config.yaml"
+    if not path.is_file():
+        raise TrainConfigError(
+            f"--resume {out}: no config.yaml there; pass the --out directory of an earlier run"
+        )
+    saved = yaml.safe_load(path.read_text()) or {}
+    missing = sorted({"args", "n_envs", "env_kwargs", *_RESUMED_SECTIONS} - set(saved))
+    if missing:
+        raise TrainConfigError(
+            f"{path} lacks {missing}: not a config.yaml of python -m training.train"
+        )
+    return saved
+
+
+def resume_args(out: str | Path, timesteps: int | None = None, **changes) -> TrainArgs:
+    """The :class:`TrainArgs` that resume the run in ``out``: its saved arguments, with a new
+    budget ``timesteps`` if given and ``changes`` (e.g. ``progress_bar``) applied."""
+    saved = _saved_config(Path(out))["args"]
+    fields = {k: saved[k] for k in ("env", "robots", "timesteps", "seed", "config", "n_envs")}
+    fields["overrides"] = tuple(saved.get("overrides", ()))
+    if timesteps is not None:
+        fields["timesteps"] = timesteps
+    return TrainArgs(**{**fields, **changes, "out": str(out), "resume": True})
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m training.train", description=__doc__.split("\n\n")[0]
     )
     parser.add_argument("--env", default="carry_v0", choices=ENV_IDS)
     parser.add_argument("--robots", type=int, default=2, choices=(2, 4))
-    parser.add_argument("--timesteps", type=int, required=True, help="agent steps")
+    parser.add_argument("--timesteps", type=int, help="agent steps (required unless --resume)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", required=True, help="run directory")
+    parser.add_argument("--out", help="run directory (required unless --resume)")
+    parser.add_argument(
+        "--resume", metavar="RUN", help="go on with the run in RUN from its newest checkpoint"
+    )
     parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML")
     parser.add_argument("--n-envs", type=int, help="environment copies (subprocesses)")
     parser.add_argument("--device", default="auto", choices=("auto", "cpu", "cuda"))
@@ -424,22 +550,36 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--no-progress-bar", action="store_true")
     args = parser.parse_args(argv)
+    if args.resume is None and (args.timesteps is None or args.out is None):
+        parser.error("--timesteps and --out are required (or --resume RUN)")
+    if args.resume is not None and args.out is not None:
+        parser.error("--resume RUN writes into RUN; leave --out out")
     try:
-        summary = train(
-            TrainArgs(
-                env=args.env,
-                robots=args.robots,
-                timesteps=args.timesteps,
-                seed=args.seed,
-                out=args.out,
-                config=args.config,
-                overrides=tuple(args.overrides),
-                n_envs=args.n_envs,
-                device=args.device,
-                progress_bar=not args.no_progress_bar,
+        if args.resume is not None:
+            summary = train(
+                resume_args(
+                    args.resume,
+                    args.timesteps,
+                    device=args.device,
+                    progress_bar=not args.no_progress_bar,
+                )
             )
-        )
-    except TrainConfigError as error:
+        else:
+            summary = train(
+                TrainArgs(
+                    env=args.env,
+                    robots=args.robots,
+                    timesteps=args.timesteps,
+                    seed=args.seed,
+                    out=args.out,
+                    config=args.config,
+                    overrides=tuple(args.overrides),
+                    n_envs=args.n_envs,
+                    device=args.device,
+                    progress_bar=not args.no_progress_bar,
+                )
+            )
+    except (TrainConfigError, CheckpointError) as error:
         parser.error(str(error))
     print(json.dumps({k: v for k, v in summary.items() if k != "evaluations"}, indent=2))
     return 0
