@@ -5,6 +5,10 @@ hot path was restructured for speed; every restructuring since must reproduce th
 bit: same object poses, internal wrenches, joint positions, ZMP margins and metrics of the
 analytic controllers (2 and 4 humanoids, all three controllers, 3 s), and the same
 observations and rewards of the environment under random residual actions.
+
+Bit for bit holds for the library releases that recorded them (stored in the file): under
+other releases of MuJoCo, Pinocchio, numpy or scipy the tests are skipped with the versions
+named, and the file is re-recorded on the old commit with those releases.
 """
 
 from __future__ import annotations
@@ -16,6 +20,13 @@ import pytest
 from golden import record as golden
 
 GOLDEN = dict(np.load(golden.PATH))
+RECORDED = json.loads(str(GOLDEN["versions"]))
+pytestmark = pytest.mark.skipif(
+    golden.library_versions() != RECORDED,
+    reason=f"golden trajectories recorded with {RECORDED}, these are "
+    f"{golden.library_versions()}: re-record them (python -m tests.golden.record) on the "
+    "commit before the change, with these releases",
+)
 
 
 def _assert_same(name: str, got: np.ndarray) -> None:

@@ -15,7 +15,10 @@ be checked against them. What it records (:func:`record`):
   :func:`coop_envs.envs.episode.episode_metrics` over the whole run;
 * ``env/{n}r``: ``CarryParallelEnv`` (symmetry type) reset with seed 3 and stepped with seeded
   uniform random actions in [-1, 1] for ``ENV_STEPS`` decisions: every agent's observation and
-  reward at each step.
+  reward at each step;
+* ``versions``: the numerical libraries that computed them (:func:`library_versions`); other
+  releases of MuJoCo, Pinocchio, numpy or scipy compute other round-off, so the test compares
+  only under the same ones.
 """
 
 from __future__ import annotations
@@ -24,7 +27,10 @@ import json
 import sys
 from pathlib import Path
 
+import mujoco
 import numpy as np
+import pinocchio
+import scipy
 
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore
@@ -79,9 +85,19 @@ def record_env(n_robots: int) -> dict[str, np.ndarray]:
     return {"observations": np.stack(obs), "rewards": np.array(rewards)}
 
 
+def library_versions() -> dict[str, str]:
+    """The versions of the libraries whose arithmetic the trajectories depend on."""
+    return {
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "pin": pinocchio.__version__,
+        "scipy": scipy.__version__,
+    }
+
+
 def record() -> dict[str, np.ndarray]:
     """Every golden array, keyed ``"core/2r/symmetry/qpos"``, ``"env/4r/rewards"``, …"""
-    arrays = {}
+    arrays = {"versions": np.array(json.dumps(library_versions(), sort_keys=True))}
     for n in TEAMS:
         for controller in CONTROLLERS:
             for name, value in record_core(n, controller).items():
