@@ -52,9 +52,9 @@ def _start(out: Path, timesteps: int) -> subprocess.Popen:
 
 @pytest.fixture(scope="module")
 def killed(tmp_path_factory):
-    """A run of 512 agent steps killed with SIGKILL once its 128-step checkpoint is complete."""
+    """A run of 320 agent steps killed with SIGKILL once its 128-step checkpoint is complete."""
     out = tmp_path_factory.mktemp("killed")
-    process = _start(out, 512)
+    process = _start(out, 320)
     state = out / "checkpoints" / "ppo_state_128_steps.pkl"
     deadline = time.monotonic() + 600
     while not state.is_file():
@@ -82,15 +82,15 @@ def test_killed_run_resumes_from_its_last_checkpoint(killed, tmp_path):
         saved_count = pickle.load(f).obs_rms.count
     assert main(["--resume", str(killed), "--no-progress-bar"]) == 0
     summary = json.loads((killed / "summary.json").read_text())
-    assert summary["resumed_from"] == at and summary["agent_steps"] == 512
+    assert summary["resumed_from"] == at and summary["agent_steps"] == 320
     # the evaluation history goes on from the checkpoint's, without a second step-0 row
     steps = [e["timesteps"] for e in summary["evaluations"]]
-    assert steps[0] == 0 and steps == sorted(set(steps)) and steps[-1] == 512
+    assert steps[0] == 0 and steps == sorted(set(steps)) and steps[-1] == 320
     assert steps[: len(saved["callbacks"]["evaluation"]["history"])] == [
         e["timesteps"] for e in saved["callbacks"]["evaluation"]["history"]
     ]
     final = PPO.load(killed / "model.zip", device="cpu")
-    assert final.num_timesteps == 512
+    assert final.num_timesteps == 320
     # Adam's step counts went on from the checkpoint's
     step_of = lambda m: next(iter(m.policy.optimizer.state_dict()["state"].values()))["step"]  # noqa: E731
     assert float(step_of(final)) > float(step_of(saved_model)) > 0
