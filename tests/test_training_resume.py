@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 import torch
 from stable_baselines3 import PPO
+from tiny_training import TINY
 
 from training.checkpoints import (
     CheckpointError,
@@ -29,16 +30,6 @@ from training.checkpoints import (
 from training.train import TrainConfigError, main, resume_args, train
 from training.vec_env import ParallelEnvVecEnv
 
-TINY = (
-    "ppo.n_steps=16",
-    "ppo.batch_size=32",
-    "ppo.n_epochs=2",
-    "ppo.policy_kwargs.net_arch=[16, 16]",
-    "env_kwargs.max_cycles=10",
-    "eval_every=64",
-    "eval_episodes=1",
-    "checkpoint_every=64",
-)
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -125,7 +116,7 @@ def test_checkpoint_restores_optimiser_normaliser_and_generators(killed):
 
 def test_damaged_checkpoints_are_refused_with_the_file_named(tmp_path):
     out = tmp_path / "run"
-    train(resume_args_free(out, 64))
+    train(fresh_args(out, 64))
     checkpoint = out / "checkpoints" / "ppo_64_steps.zip"
     data = checkpoint.read_bytes()
     checkpoint.write_bytes(data[: len(data) // 2])  # truncated
@@ -144,7 +135,8 @@ def test_damaged_checkpoints_are_refused_with_the_file_named(tmp_path):
         main(["--resume", str(tmp_path / "nothing")])
 
 
-def resume_args_free(out: Path, timesteps: int):
+def fresh_args(out: Path, timesteps: int):
+    """A tiny in-process run of its own (not a resumption)."""
     from training.train import TrainArgs
 
     return TrainArgs(

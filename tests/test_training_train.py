@@ -10,6 +10,7 @@ import pytest
 import torch
 import yaml
 from stable_baselines3 import PPO
+from tiny_training import TINY
 
 from coop_envs.carry_v0 import parallel_env
 from training.evaluate import load_run, policy_function, run_episode
@@ -22,17 +23,6 @@ from training.train import (
     train,
 )
 from training.vec_env import ParallelEnvVecEnv
-
-TINY = (
-    "ppo.n_steps=16",
-    "ppo.batch_size=32",
-    "ppo.n_epochs=2",
-    "ppo.policy_kwargs.net_arch=[16, 16]",
-    "env_kwargs.max_cycles=10",
-    "eval_every=64",
-    "eval_episodes=1",
-    "checkpoint_every=64",
-)
 
 
 @pytest.fixture(scope="module")
