@@ -21,6 +21,7 @@ def _register() -> None:
             gymnasium.register(
                 id=env_id,
                 entry_point="coop_envs.envs.gym_env:CoopCarryEnv",
+                vector_entry_point="coop_envs.envs.vector_env:CoopCarryVectorEnv",
                 kwargs={"n_robots": n_robots},
                 disable_env_checker=False,
             )

@@ -81,30 +81,6 @@ def test_zero_residual_arrays_equal_none():
     np.testing.assert_array_equal(residual.footstep_offsets, [[0, 0, 0], [0, 0, 0.1]])
 
 
-def test_residual_changes_the_trajectory():
-    core = CarryCore(EnvConfig(decision_period=0.005, max_cycles=20))
-    positions = []
-    for offset in (0.0, 0.005):
-        core.reset(np.random.default_rng(0))
-        scaled = np.zeros((2, 21))
-        scaled[:, [0, 6]] = offset  # both hands of both robots 5 mm along +x
-        for _ in range(20):
-            core.step(scaled, scaled, lambda r: False)
-        positions.append(core.data.xpos[core.object_body].copy())
-    assert positions[1][0] - positions[0][0] > 1e-4
-
-
-def test_interpolated_residual_ramps():
-    core = CarryCore(EnvConfig(max_cycles=10, residual_mode="interpolate"))
-    core.reset(np.random.default_rng(0))
-    seen = []
-    core.control_step = lambda residual: seen.append(residual.footstep_offsets) or object()
-    target = np.zeros((2, 21))
-    target[:, 12] = 0.04
-    core.step(target, np.zeros((2, 21)), lambda r: False)
-    np.testing.assert_allclose([s[0, 0] for s in seen], [0.01, 0.02, 0.03, 0.04])
-
-
 def test_randomised_grasp_and_joints_are_seeded():
     cfg = EnvConfig(max_cycles=10, grasp_offset=0.005, initial_joint_noise=0.02)
     core = CarryCore(cfg)

@@ -15,8 +15,9 @@ control period (:meth:`CarryCore.control_step`) in the order of
    the measured internal wrenches F^I (hand wrenches mapped to O with the true poses, (6.38),
    split with the team basis, (6.65)), each robot's ZMP margin, falls.
 
-A decision step (:meth:`CarryCore.step`) runs ``periods_per_decision`` control periods with the
-residual held or interpolated and stops early when the episode ends. With zero residuals the
+A decision step (:meth:`~coop_envs.envs.batch.CarryBatch.step`, for one team or many) runs
+``periods_per_decision`` control periods with the residual held or interpolated and stops early
+when the episode ends. With zero residuals the
 core is the analytic baseline: the same trajectory as ``run_carry(..., controller=...)`` of the
 same seed when ``max_cycles · decision_period`` equals ``run_carry``'s ``duration``.
 """
@@ -131,12 +132,19 @@ class CarryCore:
     Args:
         config: the environment configuration.
         duration: the episode length that places the push [s]; None: ``config.episode_duration``.
+        humanoid: the robots' Pinocchio model to share (the teams of a batch share one; the
+            controllers use it one after the other, never concurrently); None: a new one.
 
     Attributes set by :meth:`reset`: ``scene``, ``model``, ``data``, ``team``, ``perturbation``,
     ``record`` (the last :class:`PeriodRecord`, or None right after the reset), ``time``.
     """
 
-    def __init__(self, config: EnvConfig, duration: float | None = None) -> None:
+    def __init__(
+        self,
+        config: EnvConfig,
+        duration: float | None = None,
+        humanoid: HumanoidModel | None = None,
+    ) -> None:
         self.config = config
         self.n = config.n_robots
         self.p = 2 * self.n
@@ -148,7 +156,7 @@ class CarryCore:
         self.own_pair = np.array(
             [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(self.n)]
         )
-        self.humanoid = HumanoidModel(config.robot)
+        self.humanoid = HumanoidModel(config.robot) if humanoid is None else humanoid
         scene_config = config.scene_config
         try:
             nominal = Scene(scene_config)
@@ -289,19 +297,22 @@ class CarryCore:
 
     # ------------------------------------------------------------------ one period
     def control_step(self, residual: TeamResidual | None = None) -> PeriodRecord:
-        """One control period of the reference loop (module docstring, steps 1–5)."""
+        """One control period of the reference loop (module docstring, steps 1–5): the three
+        phases :meth:`command`, :meth:`advance` and :meth:`conclude` in order (a batch of teams,
+        :class:`~coop_envs.envs.batch.CarryBatch`, interleaves them across teams)."""
+        self.command(residual)
+        self.advance()
+        return self.conclude()
+
+    def command(self, residual: TeamResidual | None = None) -> None:
+        """Steps 1–2: the team controller's servo commands into ``data.ctrl``, the push set."""
         if self.scene is None:
             raise RuntimeError("call reset() before control_step()")
         data, n = self.data, self.n
-        obj = self.object_body
         prof = self.profile.totals
-        period = self.config.control_period
-        n_sub = self.scene.n_substeps
-        t = self.period_index * period
         w0 = time.perf_counter()
-        outputs, diag = self.team.step(robot_readings(self.reading, n), residual)
-        w1 = time.perf_counter()
-        prof["controller"] += w1 - w0
+        outputs, self._diagnostics = self.team.step(robot_readings(self.reading, n), residual)
+        prof["controller"] += time.perf_counter() - w0
         for o in outputs:
             timings = o.diagnostics.timings
             for name in ("estimation", "planner", "preview", "ik", "dynamics", "feedback"):
@@ -311,11 +322,26 @@ class CarryCore:
             data.ctrl[index.position_actuators] = output.q_des
             data.ctrl[index.velocity_actuators] = output.qdot_des
             data.ctrl[index.torque_actuators] = output.tau_ff
-        data.xfrc_applied[obj, :3] = self.push if self.push_on(t) else 0.0
-        w2 = time.perf_counter()
-        self.reading = self.readout.step_averaged(data, n_sub)
+        t = self.period_index * self.config.control_period
+        data.xfrc_applied[self.object_body, :3] = self.push if self.push_on(t) else 0.0
+
+    def advance(self) -> None:
+        """Step 3: ``n_substeps`` physics steps with the read-out averaged. Touches only this
+        core's MuJoCo model and data (``mj_step`` releases the GIL), so the teams of a batch
+        may advance on a thread pool."""
+        w0 = time.perf_counter()
+        self.reading = self.readout.step_averaged(self.data, self.scene.n_substeps)
+        self._physics_time = time.perf_counter() - w0
+
+    def conclude(self) -> PeriodRecord:
+        """Steps 4–5: instability check and the period's metrics; returns its record."""
+        data, n = self.data, self.n
+        obj = self.object_body
+        prof = self.profile.totals
+        period = self.config.control_period
+        diag = self._diagnostics
+        prof["physics"] += self._physics_time
         w3 = time.perf_counter()
-        prof["physics"] += w3 - w2
         self.period_index += 1
         self.time = t_end = self.period_index * period
         reason = unstable_reason(data)
@@ -369,12 +395,12 @@ class CarryCore:
         )
         prof["metrics"] += time.perf_counter() - w3
         self.profile.periods += 1
-        self.profile.substeps += n_sub
+        self.profile.substeps += self.scene.n_substeps
         for hook in self._period_hooks:
             hook(self, self.record)
         return self.record
 
-    # ------------------------------------------------------------------ one decision step
+    # ------------------------------------------------------------------ the agents' residual
     def residual(self, scaled: np.ndarray) -> TeamResidual:
         """A :class:`TeamResidual` from (n, 21) physical residuals (all-zero blocks → None, so a
         zero action is the analytic controller bit for bit)."""
@@ -386,18 +412,3 @@ class CarryCore:
             feet if np.any(feet) else None,
             internal if np.any(internal) else None,
         )
-
-    def step(self, scaled: np.ndarray, previous: np.ndarray, done) -> list[PeriodRecord]:
-        """``periods_per_decision`` control periods with the (n, 21) physical residual
-        ``scaled`` held (or interpolated from ``previous``); stops after the first period for
-        which ``done(record)`` is true. Returns the periods run."""
-        m = self.config.periods_per_decision
-        interpolate = self.config.residual_mode == "interpolate"
-        records = []
-        for j in range(m):
-            value = previous + (j + 1) / m * (scaled - previous) if interpolate else scaled
-            record = self.control_step(self.residual(value))
-            records.append(record)
-            if done(record):
-                break
-        return records

@@ -4,42 +4,20 @@ CarryCore` (multiwalker style: the core knows nothing of PettingZoo)."""
 from __future__ import annotations
 
 import math
-import time
 from typing import ClassVar
 
 import numpy as np
 from gymnasium import spaces
-from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
+from coop_envs.envs.batch import ACTION_STRUCTURE, CarryBatch, InvalidActionError
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore
-from coop_envs.envs.observations import (
-    observation_bounds,
-    observation_size,
-    observation_structure,
-    observe,
-)
+from coop_envs.envs.observations import observation_bounds, observation_structure
 from coop_envs.envs.rendering import Renderer
-from coop_envs.envs.rewards import TERMS, RewardInput, reward_terms
-from coop_envs.envs.termination import termination_reason
+from coop_envs.envs.rewards import TERMS
 
 __all__ = ["ACTION_STRUCTURE", "CarryParallelEnv", "InvalidActionError"]
-
-ACTION_STRUCTURE = {
-    "right_hand_position": slice(0, 3),
-    "right_hand_rotation": slice(3, 6),
-    "left_hand_position": slice(6, 9),
-    "left_hand_rotation": slice(9, 12),
-    "footstep_position": slice(12, 14),
-    "footstep_yaw": slice(14, 15),
-    "internal_force": slice(15, 18),
-    "internal_moment": slice(18, 21),
-}
-
-
-class InvalidActionError(ValueError):
-    """An action dict or vector is malformed; the message says what was wrong and what is valid."""
 
 
 class CarryParallelEnv(ParallelEnv):
@@ -140,7 +118,7 @@ class CarryParallelEnv(ParallelEnv):
         self.config = cfg = EnvConfig.from_kwargs(**kwargs)
         self.render_mode = cfg.render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / cfg.decision_period)}
-        self.core = CarryCore(cfg)
+        self.batch = CarryBatch(cfg, 1)  # the single environment is a batch of one team
         n = cfg.n_robots
         self.possible_agents = [f"humanoid_{i}" for i in range(n)]
         self.agents: list[str] = []
@@ -151,22 +129,14 @@ class CarryParallelEnv(ParallelEnv):
         self._action_space = spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
         self.observation_spaces = {a: self._observation_space for a in self.possible_agents}
         self.action_spaces = {a: self._action_space for a in self.possible_agents}
-        size = observation_size(n)
-        self.state_space = spaces.Box(-np.inf, np.inf, (self._state_size(),), dtype=np.float32)
-        self._size = size
-        scale = np.empty(ACTION_SIZE)
-        s = ACTION_STRUCTURE
-        for side in ("right", "left"):
-            scale[s[f"{side}_hand_position"]] = cfg.hand_position_bound
-            scale[s[f"{side}_hand_rotation"]] = cfg.hand_rotation_bound
-        scale[s["footstep_position"]] = cfg.footstep_position_bound
-        scale[s["footstep_yaw"]] = cfg.footstep_yaw_bound
-        scale[s["internal_force"]] = cfg.internal_force_bound
-        scale[s["internal_moment"]] = cfg.internal_moment_bound
-        self.action_scale = scale  # (21,) physical units per unit action
-        self._rng, _ = seeding.np_random(None)
+        self.state_space = spaces.Box(-np.inf, np.inf, (self.batch.state_size,), dtype=np.float32)
+        self.action_scale = self.batch.action_scale  # (21,) physical units per unit action
         self._renderer = Renderer(cfg) if cfg.render_mode is not None else None
-        self._cycles = 0
+
+    @property
+    def core(self) -> CarryCore:
+        """The team's :class:`~coop_envs.envs.core.CarryCore` (scene, data, controller)."""
+        return self.batch.cores[0]
 
     # ------------------------------------------------------------------ PettingZoo API
     def observation_space(self, agent: str) -> spaces.Box:
@@ -175,18 +145,9 @@ class CarryParallelEnv(ParallelEnv):
     def action_space(self, agent: str) -> spaces.Box:
         return self.action_spaces[agent]
 
-    def _state_size(self) -> int:
-        return self.core.nq + self.core.nv + 3 + 1 + 1 + 3
-
     def reset(self, seed: int | None = None, options: dict | None = None):
-        if seed is not None:
-            self._rng, _ = seeding.np_random(seed)
-        self.core.reset(self._rng)
+        observations = self.batch.reset([0], [seed])[0]
         self.agents = list(self.possible_agents)
-        self._cycles = 0
-        self._previous = np.zeros((self.config.n_robots, ACTION_SIZE))
-        self._force_error_last = None
-        observations = observe(self.core)
         if self._renderer is not None:
             self._renderer.reset(self.core)
             if self.render_mode == "human":
@@ -239,68 +200,23 @@ class CarryParallelEnv(ParallelEnv):
     def step(self, actions):
         if not self.agents:
             raise RuntimeError("step() called after the episode ended; call reset() first")
-        cfg = self.config
-        clipped = self._check_actions(actions)
-        scaled = clipped * self.action_scale
-        limit = cfg.max_internal_force
-        records = self.core.step(
-            scaled, self._previous, lambda r: termination_reason(r, limit) is not None
-        )
-        self._previous = scaled
-        self._cycles += 1
-        last = records[-1]
-        reason = termination_reason(last, limit)
-        profile = self.core.profile.totals
-        w0 = time.perf_counter()
-        observations = observe(self.core)
-        w1 = time.perf_counter()
-        profile["observation"] += w1 - w0
-        force_error = np.stack(
-            [np.linalg.norm(r.internal_error.reshape(-1, 6)[:, :3], axis=1) for r in records]
-        )  # (K, L)
-        finite = np.all(np.isfinite(force_error), axis=1)
-        force_error = force_error[finite] if finite.any() else np.zeros((1, force_error.shape[1]))
-        previous = force_error[:1] if self._force_error_last is None else self._force_error_last
-        self._force_error_last = force_error[-1:]
-        obj = self.core.object_body
-        position_error = (
-            float(np.linalg.norm(self.core.data.xpos[obj] - last.object_reference))
-            if last.unstable is None
-            else math.inf
-        )
-        terms = reward_terms(
-            RewardInput(
-                position_error=position_error if math.isfinite(position_error) else 1e3,
-                force_error=np.concatenate([previous, force_error]),
-                margins=np.stack([r.margins for r in records]),
-                fell=last.fell,
-                actions=clipped,
-            ),
-            cfg,
-            self.core.own_pair,
-        )
-        rewards_array = sum(terms.values())
-        if reason is None and not np.all(np.isfinite(rewards_array)):
-            reason = "unstable: non-finite reward"
-        if not np.all(np.isfinite(rewards_array)):
-            terms = {k: np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0) for k, v in terms.items()}
-            rewards_array = sum(terms.values())
-        profile["reward"] += time.perf_counter() - w1
-        terminated = reason is not None
-        truncated = not terminated and self._cycles >= cfg.max_cycles
+        out = self.batch.step(self._check_actions(actions)[None])
+        reason = out.reasons[0]
+        terminated = bool(out.terminated[0])
+        truncated = bool(out.truncated[0])
         obs, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
         for agent in self.agents:
             i = self._index[agent]
-            obs[agent] = observations[i]
-            rewards[agent] = float(rewards_array[i])
+            obs[agent] = out.observations[0, i]
+            rewards[agent] = float(out.rewards[0, i])
             terminations[agent] = terminated
             truncations[agent] = truncated
-            info = {f"reward_{k}": float(terms[k][i]) for k in TERMS}
+            info = {f"reward_{k}": float(out.terms[k][0, i]) for k in TERMS}
             info["termination_reason"] = reason
-            info["time"] = self.core.time
-            margin = float(last.margins[i])
+            info["time"] = float(out.times[0])
+            margin = float(out.zmp_margins[0, i])
             info["zmp_margin"] = margin if math.isfinite(margin) else None
-            info["internal_force_error"] = float(force_error[-1, self.core.own_pair[i]])
+            info["internal_force_error"] = float(out.internal_force_error[0, i])
             infos[agent] = info
         if terminated or truncated:
             self.agents = []
@@ -309,14 +225,7 @@ class CarryParallelEnv(ParallelEnv):
         return obs, rewards, terminations, truncations, infos
 
     def state(self) -> np.ndarray:
-        core = self.core
-        data = core.data
-        last_start = core.time - core.config.control_period
-        push = core.push if core.time > 0 and core.push_on(last_start) else np.zeros(3)
-        reference = core.team.object_reference(core.time)
-        mass = core.nominal_mass * core.perturbation.mass_factor
-        state = np.concatenate([data.qpos, data.qvel, reference, [core.time, mass], push])
-        return np.nan_to_num(state, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
+        return self.batch.state(0)
 
     def render(self):
         if self.render_mode is None:
@@ -331,11 +240,12 @@ class CarryParallelEnv(ParallelEnv):
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
+        self.batch.close()
 
     # ------------------------------------------------------------------ pickling
     def __getstate__(self):
-        return {"kwargs": self._kwargs, "rng": self._rng.bit_generator.state}
+        return {"kwargs": self._kwargs, "rng": self.batch.rngs[0].bit_generator.state}
 
     def __setstate__(self, state) -> None:
         self.__init__(**state["kwargs"])
-        self._rng.bit_generator.state = state["rng"]
+        self.batch.rngs[0].bit_generator.state = state["rng"]

@@ -1,0 +1,314 @@
+"""B independent carrying teams stepped together: the one implementation of a decision step.
+
+:class:`CarryBatch` holds B :class:`~coop_envs.envs.core.CarryCore` teams of one
+:class:`~coop_envs.envs.config.EnvConfig` and runs the decision step of every team at once, as
+arrays with a leading team axis (docs/design.md, "A batch of teams"). Every front end is a view
+of it: the PettingZoo ``carry_v0`` and the Gymnasium ``CoopCarry-v0`` environments are a batch
+of one, ``gymnasium.make_vec`` (:class:`~coop_envs.envs.vector_env.CoopCarryVectorEnv`) and the
+SB3 adapter of ``training/`` hold B teams.
+
+Within one control period the teams' phases interleave: each team's controller writes its
+commands (:meth:`CarryCore.command`, Python), its physics (:meth:`CarryCore.advance`, MuJoCo)
+is handed to a thread pool at once when ``threads > 1`` (``mj_step`` releases the GIL), and
+after all teams are advanced each one's metrics are taken (:meth:`CarryCore.conclude`). Teams
+share nothing but the read-only Pinocchio model, so team b of a batch follows exactly the
+trajectory of a batch of one reset with the same seed, whatever B and ``threads``.
+
+Actions here are already validated unit actions, (B, n, 21) in [−1, 1]; checking and clipping
+belong to the front ends (their docstrings say what they accept).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
+
+import numpy as np
+from gymnasium.utils import seeding
+
+from coop_envs.envs.config import ACTION_SIZE, EnvConfig
+from coop_envs.envs.core import CarryCore
+from coop_envs.envs.observations import observation_size, observe
+from coop_envs.envs.rewards import TERMS, RewardInput, reward_terms
+from coop_envs.envs.termination import termination_reason
+from coop_envs.robot.model import HumanoidModel
+
+__all__ = [
+    "ACTION_STRUCTURE",
+    "BatchStep",
+    "CarryBatch",
+    "InvalidActionError",
+    "action_scale",
+    "unit_actions",
+]
+
+ACTION_STRUCTURE = {
+    "right_hand_position": slice(0, 3),
+    "right_hand_rotation": slice(3, 6),
+    "left_hand_position": slice(6, 9),
+    "left_hand_rotation": slice(9, 12),
+    "footstep_position": slice(12, 14),
+    "footstep_yaw": slice(14, 15),
+    "internal_force": slice(15, 18),
+    "internal_moment": slice(18, 21),
+}
+
+
+class InvalidActionError(ValueError):
+    """An action dict or array is malformed; the message says what was wrong and what is valid."""
+
+
+def unit_actions(actions, config: EnvConfig, shape: tuple[int, ...], layout: str) -> np.ndarray:
+    """Check an array of unit actions at a front end's boundary and return it as float64,
+    clipped into [−1, 1] when ``config.out_of_range == "clip"``.
+
+    ``shape`` is the shape expected and ``layout`` says in words what it holds (for the error).
+    NaN or inf, a wrong shape, or (with ``out_of_range="error"``) components outside [−1, 1]
+    raise :class:`InvalidActionError`.
+    """
+    try:
+        values = np.asarray(actions, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise InvalidActionError(
+            f"actions must be a numeric array of shape {shape} ({layout}): {error}"
+        ) from error
+    if values.shape != shape:
+        raise InvalidActionError(f"actions must have shape {shape} ({layout}), got {values.shape}")
+    finite = np.isfinite(values)
+    if not finite.all():
+        bad = np.argwhere(~finite)[:5].tolist()
+        raise InvalidActionError(
+            f"actions have NaN or inf at indices {bad} (first 5); actions must be finite numbers "
+            "in [-1, 1]"
+        )
+    outside = np.abs(values) > 1.0
+    if outside.any():
+        if config.out_of_range == "error":
+            bad = np.argwhere(outside)[:5].tolist()
+            raise InvalidActionError(
+                f"actions are outside [-1, 1] at indices {bad} (first 5; max |a| = "
+                f"{np.abs(values).max():.3g}); scale them into [-1, 1] or use out_of_range='clip'"
+            )
+        values = np.clip(values, -1.0, 1.0)
+    return values
+
+
+def action_scale(config: EnvConfig) -> np.ndarray:
+    """(21,) physical units per unit action: each component's bound (``*_bound`` fields)."""
+    scale = np.empty(ACTION_SIZE)
+    s = ACTION_STRUCTURE
+    for side in ("right", "left"):
+        scale[s[f"{side}_hand_position"]] = config.hand_position_bound
+        scale[s[f"{side}_hand_rotation"]] = config.hand_rotation_bound
+    scale[s["footstep_position"]] = config.footstep_position_bound
+    scale[s["footstep_yaw"]] = config.footstep_yaw_bound
+    scale[s["internal_force"]] = config.internal_force_bound
+    scale[s["internal_moment"]] = config.internal_moment_bound
+    return scale
+
+
+class BatchStep(NamedTuple):
+    """The outcome of one decision step of the teams stepped (leading axis: those teams)."""
+
+    observations: np.ndarray  # (k, n, size) float32
+    rewards: np.ndarray  # (k, n) the sum of the weighted terms
+    terms: dict[str, np.ndarray]  # term -> (k, n) weighted term (rewards module)
+    terminated: np.ndarray  # (k,) bool
+    truncated: np.ndarray  # (k,) bool: max_cycles reached without termination
+    reasons: list[str | None]  # (k,) termination reason (termination module)
+    times: np.ndarray  # (k,) [s] since each team's reset
+    zmp_margins: np.ndarray  # (k, n) [m] at the step's last period, NaN without a valid ZMP
+    internal_force_error: np.ndarray  # (k, n) [N] ‖f^I − f^I,des‖ of each robot's own arm pair
+
+
+class CarryBatch:
+    """B carrying teams of one configuration (module docstring).
+
+    Args:
+        config: every team's configuration.
+        num_teams: B ≥ 1.
+        threads: threads that advance the teams' physics (1: none, in this thread).
+
+    Each team has its own random generator (:meth:`reset` with a seed replaces it, without one
+    the generator goes on), decision-step counter and last residual.
+    """
+
+    def __init__(self, config: EnvConfig, num_teams: int, threads: int = 1) -> None:
+        if not isinstance(num_teams, int | np.integer) or isinstance(num_teams, bool):
+            raise TypeError(f"num_teams must be an integer ≥ 1, got {num_teams!r}")
+        if num_teams < 1:
+            raise ValueError(f"num_teams must be ≥ 1, got {num_teams}")
+        if not isinstance(threads, int | np.integer) or isinstance(threads, bool) or threads < 1:
+            raise ValueError(f"threads must be an integer ≥ 1, got {threads!r}")
+        self.config = config
+        self.num_teams = B = int(num_teams)
+        self.n = n = config.n_robots
+        humanoid = HumanoidModel(config.robot)
+        self.cores = [CarryCore(config, humanoid=humanoid) for _ in range(B)]
+        self.observation_size = observation_size(n)
+        self.action_scale = action_scale(config)
+        self.rngs = [seeding.np_random(None)[0] for _ in range(B)]
+        self.cycles = np.zeros(B, dtype=int)
+        self._previous = np.zeros((B, n, ACTION_SIZE))
+        self._force_error_last: list[np.ndarray | None] = [None] * B
+        self.threads = int(threads)
+        self._pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, teams=None, seeds=None) -> np.ndarray:
+        """Reset ``teams`` (indices; None: all), team ``teams[j]`` with ``seeds[j]`` (None, or
+        a None entry: its generator goes on). Returns their (k, n, size) observations."""
+        teams = range(self.num_teams) if teams is None else teams
+        teams = [int(b) for b in teams]
+        if seeds is None:
+            seeds = [None] * len(teams)
+        if len(seeds) != len(teams):
+            raise ValueError(f"got {len(seeds)} seeds for {len(teams)} teams; give one each")
+        out = np.empty((len(teams), self.n, self.observation_size), dtype=np.float32)
+        for j, (b, seed) in enumerate(zip(teams, seeds, strict=True)):
+            if seed is not None:
+                self.rngs[b] = seeding.np_random(int(seed))[0]
+            core = self.cores[b]
+            core.reset(self.rngs[b])
+            self.cycles[b] = 0
+            self._previous[b] = 0.0
+            self._force_error_last[b] = None
+            out[j] = observe(core)
+        return out
+
+    # ------------------------------------------------------------------ one decision step
+    def step(self, actions: np.ndarray, teams=None) -> BatchStep:
+        """One decision step of ``teams`` (indices; None: all) with their (k, n, 21) unit
+        actions, already checked and in [−1, 1] (module docstring)."""
+        teams = list(range(self.num_teams)) if teams is None else [int(b) for b in teams]
+        cfg = self.config
+        limit = cfg.max_internal_force
+        m = cfg.periods_per_decision
+        interpolate = cfg.residual_mode == "interpolate"
+        scaled = actions * self.action_scale  # (k, n, 21)
+        cores = [self.cores[b] for b in teams]
+        records: list[list] = [[] for _ in teams]
+        live = list(range(len(teams)))
+        pool = self._pool
+        for j in range(m):
+            futures = []
+            for q in live:
+                core = cores[q]
+                if interpolate:
+                    previous = self._previous[teams[q]]
+                    value = previous + (j + 1) / m * (scaled[q] - previous)
+                else:
+                    value = scaled[q]
+                core.command(core.residual(value))
+                if pool is not None:
+                    futures.append(pool.submit(core.advance))
+                else:
+                    core.advance()
+            for future in futures:
+                future.result()
+            still = []
+            for q in live:
+                record = cores[q].conclude()
+                records[q].append(record)
+                if termination_reason(record, limit) is None:
+                    still.append(q)
+            live = still
+            if not live:
+                break
+        k = len(teams)
+        out = BatchStep(
+            np.empty((k, self.n, self.observation_size), dtype=np.float32),
+            np.empty((k, self.n)),
+            {term: np.empty((k, self.n)) for term in TERMS},
+            np.empty(k, dtype=bool),
+            np.empty(k, dtype=bool),
+            [None] * k,
+            np.empty(k),
+            np.empty((k, self.n)),
+            np.empty((k, self.n)),
+        )
+        for q, b in enumerate(teams):
+            self._previous[b] = scaled[q]
+            self._outcome(q, b, records[q], actions[q], out)
+        return out
+
+    def _outcome(self, q: int, b: int, records: list, clipped: np.ndarray, out: BatchStep) -> None:
+        """Observation, reward terms and episode end of team ``b`` into row ``q`` of ``out``."""
+        cfg = self.config
+        core = self.cores[b]
+        self.cycles[b] += 1
+        last = records[-1]
+        reason = termination_reason(last, cfg.max_internal_force)
+        profile = core.profile.totals
+        w0 = time.perf_counter()
+        out.observations[q] = observe(core)
+        w1 = time.perf_counter()
+        profile["observation"] += w1 - w0
+        force_error = np.stack(
+            [np.linalg.norm(r.internal_error.reshape(-1, 6)[:, :3], axis=1) for r in records]
+        )  # (K, L)
+        finite = np.all(np.isfinite(force_error), axis=1)
+        force_error = force_error[finite] if finite.any() else np.zeros((1, force_error.shape[1]))
+        last_error = self._force_error_last[b]
+        previous = force_error[:1] if last_error is None else last_error
+        self._force_error_last[b] = force_error[-1:]
+        obj = core.object_body
+        position_error = (
+            float(np.linalg.norm(core.data.xpos[obj] - last.object_reference))
+            if last.unstable is None
+            else math.inf
+        )
+        terms = reward_terms(
+            RewardInput(
+                position_error=position_error if math.isfinite(position_error) else 1e3,
+                force_error=np.concatenate([previous, force_error]),
+                margins=np.stack([r.margins for r in records]),
+                fell=last.fell,
+                actions=clipped,
+            ),
+            cfg,
+            core.own_pair,
+        )
+        rewards = sum(terms.values())
+        if reason is None and not np.all(np.isfinite(rewards)):
+            reason = "unstable: non-finite reward"
+        if not np.all(np.isfinite(rewards)):
+            terms = {k: np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0) for k, v in terms.items()}
+            rewards = sum(terms.values())
+        profile["reward"] += time.perf_counter() - w1
+        terminated = reason is not None
+        out.rewards[q] = rewards
+        for term in TERMS:
+            out.terms[term][q] = terms[term]
+        out.terminated[q] = terminated
+        out.truncated[q] = not terminated and self.cycles[b] >= cfg.max_cycles
+        out.reasons[q] = reason
+        out.times[q] = core.time
+        out.zmp_margins[q] = last.margins
+        out.internal_force_error[q] = force_error[-1, core.own_pair]
+
+    # ------------------------------------------------------------------ state of a team
+    def state(self, b: int) -> np.ndarray:
+        """Team ``b``'s global state for centralised critics (float32, non-finite → 0): all
+        qpos and qvel, the object reference, the time, the real object mass, the push acting."""
+        core = self.cores[b]
+        data = core.data
+        last_start = core.time - core.config.control_period
+        push = core.push if core.time > 0 and core.push_on(last_start) else np.zeros(3)
+        reference = core.team.object_reference(core.time)
+        mass = core.nominal_mass * core.perturbation.mass_factor
+        state = np.concatenate([data.qpos, data.qvel, reference, [core.time, mass], push])
+        return np.nan_to_num(state, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
+
+    @property
+    def state_size(self) -> int:
+        core = self.cores[0]
+        return core.nq + core.nv + 3 + 1 + 1 + 3
+
+    def close(self) -> None:
+        """Stop the physics threads (the batch cannot step afterwards)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None

@@ -1,0 +1,109 @@
+"""CarryBatch: B teams stepped together follow the single environment exactly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from coop_envs.envs.batch import CarryBatch, InvalidActionError, unit_actions
+from coop_envs.envs.config import EnvConfig
+from coop_envs.envs.parallel_env import CarryParallelEnv
+
+FAST = {"decision_period": 0.01, "max_cycles": 6}
+
+
+def _single_run(seed: int, actions: np.ndarray):
+    env = CarryParallelEnv(**FAST)
+    obs, _ = env.reset(seed=seed)
+    observations, rewards = [np.stack(list(obs.values()))], []
+    for a in actions:
+        obs, rew, *_ = env.step({f"humanoid_{i}": a[i] for i in range(2)})
+        observations.append(np.stack(list(obs.values())))
+        rewards.append(list(rew.values()))
+    return np.array(observations), np.array(rewards)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_team_b_follows_the_single_env_reset_with_its_seed(threads):
+    B, steps = 3, 4
+    actions = np.random.default_rng(5).uniform(-1, 1, (steps, B, 2, 21))
+    batch = CarryBatch(EnvConfig(**FAST), B, threads=threads)
+    first = batch.reset(seeds=[10, 11, 12])
+    observations, rewards = [first], []
+    for a in actions:
+        out = batch.step(a)
+        observations.append(out.observations)
+        rewards.append(out.rewards)
+    observations, rewards = np.array(observations), np.array(rewards)
+    batch.close()
+    for b in (0, 2):
+        single_obs, single_rew = _single_run(10 + b, actions[:, b])
+        np.testing.assert_array_equal(observations[:, b], single_obs)
+        np.testing.assert_array_equal(rewards[:, b], single_rew)
+
+
+def test_stepping_a_subset_leaves_the_others_untouched():
+    batch = CarryBatch(EnvConfig(**FAST), 2)
+    batch.reset(seeds=[0, 1])
+    time_before = batch.cores[1].time
+    out = batch.step(np.zeros((1, 2, 21)), teams=[0])
+    assert out.observations.shape[0] == 1 and out.times[0] == pytest.approx(0.01)
+    assert batch.cores[1].time == time_before and batch.cycles.tolist() == [1, 0]
+
+
+def test_truncation_and_early_termination_per_team():
+    batch = CarryBatch(EnvConfig(decision_period=0.01, max_cycles=2), 2)
+    batch.reset(seeds=[0, 1])
+    batch.step(np.zeros((2, 2, 21)))
+    out = batch.step(np.zeros((2, 2, 21)))
+    assert out.truncated.tolist() == [True, True] and not out.terminated.any()
+    overloaded = CarryBatch(EnvConfig(decision_period=0.02, max_internal_force=1e-3), 2)
+    overloaded.reset(seeds=[0, 1])
+    out = overloaded.step(np.zeros((2, 2, 21)))
+    assert out.terminated.all() and all(r == "grasp_overload" for r in out.reasons)
+    assert out.times.tolist() == [0.005, 0.005]  # stopped after the first control period
+
+
+def test_residual_changes_the_trajectory():
+    batch = CarryBatch(EnvConfig(decision_period=0.005, max_cycles=20), 2)
+    batch.reset(seeds=[0, 0])
+    actions = np.zeros((2, 2, 21))
+    actions[1, :, [0, 6]] = 0.5  # team 1: both hands of both robots 5 mm along +x
+    for _ in range(20):
+        batch.step(actions)
+    x = [core.data.xpos[core.object_body][0] for core in batch.cores]
+    assert x[1] - x[0] > 1e-4
+
+
+def test_interpolated_residual_ramps():
+    batch = CarryBatch(EnvConfig(max_cycles=10, residual_mode="interpolate"), 1)
+    batch.reset(seeds=[0])
+    core = batch.cores[0]
+    seen = []
+    residual = core.residual
+    core.residual = lambda value: seen.append(value[0, 12]) or residual(value)
+    actions = np.zeros((1, 2, 21))
+    actions[0, :, 12] = 1.0  # footstep Δx at its bound
+    bound = batch.action_scale[12]
+    batch.step(actions)
+    np.testing.assert_allclose(seen, bound * np.array([0.25, 0.5, 0.75, 1.0]))
+    batch.step(actions)
+    np.testing.assert_allclose(seen[4:], [bound] * 4)
+
+
+def test_bad_arguments_say_what_is_valid():
+    cfg = EnvConfig(**FAST)
+    with pytest.raises(ValueError, match="num_teams must be ≥ 1, got 0"):
+        CarryBatch(cfg, 0)
+    with pytest.raises(ValueError, match="threads must be an integer ≥ 1"):
+        CarryBatch(cfg, 1, threads=0)
+    with pytest.raises(InvalidActionError, match=r"shape \(2, 42\) \(two rows\), got \(2, 41\)"):
+        unit_actions(np.zeros((2, 41)), cfg, (2, 42), "two rows")
+    with pytest.raises(InvalidActionError, match=r"NaN or inf at indices \[\[1, 3\]\]"):
+        bad = np.zeros((2, 42))
+        bad[1, 3] = np.nan
+        unit_actions(bad, cfg, (2, 42), "two rows")
+    assert unit_actions(np.full((1, 2), 3.0), cfg, (1, 2), "x").tolist() == [[1.0, 1.0]]
+    strict = EnvConfig(out_of_range="error", **FAST)
+    with pytest.raises(InvalidActionError, match=r"outside \[-1, 1\] at indices \[\[0, 1\]\]"):
+        unit_actions(np.array([[0.0, 1.5]]), strict, (1, 2), "x")
