@@ -45,18 +45,19 @@ import gymnasium
 import mujoco
 import numpy as np
 
-from coop_envs.envs.config import ACTION_SIZE
-from coop_envs.envs.parallel_env import CarryParallelEnv
+from coop_envs.envs.batch import CarryBatch
+from coop_envs.envs.config import ACTION_SIZE, EnvConfig
+from coop_envs.envs.core import CoreProfile
 
 __all__ = ["against", "benchmark", "humanoid_v5_cost", "main"]
 
 _WALKING = ("estimation", "planner", "preview", "ik", "dynamics", "feedback")
 
 
-def _bare_substeps(env: CarryParallelEnv, count: int, seed: int) -> float:
-    """Wall time [s] of ``count`` bare ``mj_step`` from a fresh reset of ``env``."""
-    env.reset(seed=seed)
-    model, data = env.core.model, env.core.data
+def _bare_substeps(core, count: int, seed: int) -> float:
+    """Wall time [s] of ``count`` bare ``mj_step`` of one team from a fresh reset."""
+    core.reset(np.random.default_rng(seed))
+    model, data = core.model, core.data
     t0 = time.perf_counter()
     for _ in range(count):
         mujoco.mj_step(model, data)
@@ -84,32 +85,49 @@ def humanoid_v5_cost(steps: int = 1000, seed: int = 0) -> float | None:
     return wall / (steps * dt)
 
 
-def benchmark(n_robots: int, steps: int, decision_period: float = 0.02, seed: int = 0) -> dict:
-    """Time ``steps`` zero-action env steps of ``n_robots`` humanoids (module docstring)."""
+def benchmark(
+    n_robots: int,
+    steps: int,
+    decision_period: float = 0.02,
+    seed: int = 0,
+    teams: int = 1,
+    threads: int = 1,
+) -> dict:
+    """Time ``steps`` zero-action decision steps of a batch of ``teams`` teams of ``n_robots``
+    humanoids (module docstring); a team whose episode ends is reset (not timed)."""
     if steps < 1:
         raise ValueError(f"steps must be ≥ 1, got {steps}")
-    env = CarryParallelEnv(
-        n_robots=n_robots, decision_period=decision_period, max_cycles=max(steps, 1)
+    batch = CarryBatch(
+        EnvConfig(n_robots=n_robots, decision_period=decision_period, max_cycles=steps),
+        teams,
+        threads=threads,
     )
-    env.reset(seed=seed)
-    core = env.core
-    core.profile.clear()
-    zero = np.zeros(ACTION_SIZE, dtype=np.float32)
-    wall = 0.0
-    episodes = 1
+    batch.reset(seeds=[seed + b for b in range(teams)])
+    for core in batch.cores:
+        core.profile.clear()
+    zero = np.zeros((teams, n_robots, ACTION_SIZE))
+    wall = cpu = 0.0
+    episodes = teams
     for _ in range(steps):
-        if not env.agents:
-            env.reset(seed=seed + episodes)
-            episodes += 1
-        actions = {a: zero for a in env.agents}
-        t0 = time.perf_counter()
-        env.step(actions)
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = batch.step(zero)
         wall += time.perf_counter() - t0
-    profile = core.profile
-    substeps = profile.substeps
-    sim_time = substeps * env.config.timestep
-    bare = _bare_substeps(env, substeps, seed)
-    totals = dict(profile.totals)
+        cpu += time.process_time() - c0
+        ended = np.flatnonzero(out.terminated | out.truncated).tolist()
+        if ended:
+            batch.reset(ended, [seed + episodes + j for j in range(len(ended))])
+            episodes += len(ended)
+    totals = dict.fromkeys(CoreProfile.COMPONENTS, 0.0)
+    substeps = periods = 0
+    for core in batch.cores:
+        for k, v in core.profile.totals.items():
+            totals[k] += v
+        substeps += core.profile.substeps
+        periods += core.profile.periods
+    batch.close()
+    team_steps = steps * teams
+    sim_time = substeps * batch.config.timestep  # summed over the teams
+    bare = _bare_substeps(batch.cores[0], substeps // teams, seed) * teams
     walking = sum(totals[k] for k in _WALKING)
     components = {
         "physics": totals["physics"],
@@ -119,47 +137,56 @@ def benchmark(n_robots: int, steps: int, decision_period: float = 0.02, seed: in
         "observation": totals["observation"],
         "reward": totals["reward"],
     }
-    components["other"] = wall - sum(components.values())
-    per_step = wall / steps
-    bare_per_step = bare / substeps * (substeps / steps)
+    components["other"] = (
+        cpu - sum(components.values()) if threads > 1 else wall - sum(components.values())
+    )
+    basis = cpu if threads > 1 else wall  # with threads the components add up to CPU time
     return {
         "robots": n_robots,
+        "teams": teams,
+        "threads": threads,
         "steps": steps,
         "episodes": episodes,
         "decision_period_s": decision_period,
         "substeps": substeps,
-        "control_periods": profile.periods,
+        "control_periods": periods,
         "sim_s": sim_time,
         "wall_s": wall,
-        "steps_per_s": steps / wall,
+        "cpu_s": cpu,
+        "steps_per_s": team_steps / wall,
+        "steps_per_cpu_s": team_steps / cpu,
         "real_time_factor": sim_time / wall,
         "bare_substeps_wall_s": bare,
         "bare_real_time_factor": sim_time / bare,
-        "step_to_bare_ratio": per_step / bare_per_step,
-        "controller_us_per_robot_period": 1e6 * totals["controller"] / (profile.periods * n_robots),
+        "step_to_bare_ratio": wall / bare,
+        "controller_us_per_robot_period": 1e6 * totals["controller"] / (periods * n_robots),
         "wall_s_per_humanoid_s": wall / (sim_time * n_robots),
         "profile_s": components,
-        "profile_fraction": {k: v / wall for k, v in components.items()},
+        "profile_fraction": {k: v / basis for k, v in components.items()},
     }
 
 
 def _table(results: list[dict], humanoid: float | None) -> str:
     lines = [
-        "| robots | steps/s | real-time factor | step / bare substeps | bare MuJoCo RTF | "
-        "controller µs / robot / period | humanoid-s cost / Humanoid-v5 |",
-        "|---|---|---|---|---|---|---|",
+        "| robots | teams B | threads | env steps/s | per CPU-s | real-time factor | "
+        "step / bare substeps | bare MuJoCo RTF | controller µs / robot / period | "
+        "humanoid-s cost / Humanoid-v5 |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         versus = "n/a" if humanoid is None else f"{r['wall_s_per_humanoid_s'] / humanoid:.1f}"
         lines.append(
-            f"| {r['robots']} | {r['steps_per_s']:.1f} | {r['real_time_factor']:.2f} | "
+            f"| {r['robots']} | {r['teams']} | {r['threads']} | {r['steps_per_s']:.1f} | "
+            f"{r['steps_per_cpu_s']:.1f} | {r['real_time_factor']:.2f} | "
             f"{r['step_to_bare_ratio']:.1f} | {r['bare_real_time_factor']:.1f} | "
             f"{r['controller_us_per_robot_period']:.0f} | {versus} |"
         )
     names = list(results[0]["profile_fraction"])
     lines += [
         "",
-        "| component | " + " | ".join(f"{r['robots']} robots [%]" for r in results) + " |",
+        "| component | "
+        + " | ".join(f"{r['robots']} robots, B={r['teams']} [%]" for r in results)
+        + " |",
         "|---|" + "---|" * len(results),
     ]
     for name in names:
@@ -250,6 +277,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--robots", type=int, nargs="+", choices=(2, 4), default=[2, 4])
     parser.add_argument("--steps", type=int, default=100, help="env steps per team size")
+    parser.add_argument(
+        "--teams", type=int, nargs="+", default=[1], help="batch sizes B (teams per process)"
+    )
+    parser.add_argument(
+        "--threads", type=int, default=1, help="threads that advance the teams' physics"
+    )
     parser.add_argument("--decision-period", type=float, default=0.02, help="[s]")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
@@ -260,11 +293,17 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--steps must be ≥ 1, got {args.steps}")
     if args.repeats < 1:
         parser.error(f"--repeats must be ≥ 1, got {args.repeats}")
+    if min(args.teams) < 1 or args.threads < 1:
+        parser.error(f"--teams and --threads must be ≥ 1, got {args.teams} and {args.threads}")
     if args.against:
         result = against(args.against, args.robots, args.steps, args.seed, args.repeats)
         print(_against_table(result))
     else:
-        result = [benchmark(n, args.steps, args.decision_period, args.seed) for n in args.robots]
+        result = [
+            benchmark(n, args.steps, args.decision_period, args.seed, b, args.threads)
+            for n in args.robots
+            for b in args.teams
+        ]
         humanoid = humanoid_v5_cost(seed=args.seed)
         print(_table(result, humanoid))
         if humanoid is None:

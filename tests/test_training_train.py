@@ -29,6 +29,7 @@ from training.vec_env import ParallelEnvVecEnv
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("run")
     argv = ["--timesteps", "128", "--seed", "3", "--out", str(out), "--no-progress-bar"]
+    argv += ["--n-envs", "1", "--num-envs", "2"]  # one process stepping a batch of two teams
     for override in TINY:
         argv += ["--set", override]
     assert main(argv) == 0
@@ -50,7 +51,7 @@ def test_training_writes_model_config_logs_and_checkpoints(run):
     assert any((run / "tb").rglob("events.out.tfevents.*"))
     summary = json.loads((run / "summary.json").read_text())
     assert summary["agent_steps"] == 128 and summary["env_steps"] == 64
-    assert summary["slots"] == 4 and summary["n_envs"] == 2
+    assert summary["slots"] == 4 and summary["n_envs"] == 1 and summary["num_envs"] == 2
     assert summary["env_steps_per_s"] > 0 and summary["device"] in ("cpu", "cuda")
     evaluations = json.loads((run / "evaluations.json").read_text())
     assert [e["timesteps"] for e in evaluations] == [0, 64, 128]
@@ -66,7 +67,7 @@ def test_resolved_config_holds_the_overrides(run):
         "n_robots": 2,
     }
     assert config["ppo"]["n_steps"] == 16 and config["ppo"]["policy_kwargs"]["net_arch"] == [16, 16]
-    assert config["args"]["seed"] == 3 and config["n_envs"] == 2
+    assert config["args"]["seed"] == 3 and config["n_envs"] == 1 and config["num_envs"] == 2
     assert config["ppo"]["learning_rate"] == 1e-4  # from the file, not overridden
     assert config["normalize"] == {
         "obs": True,
@@ -149,8 +150,8 @@ def test_config_errors_say_what_is_valid(tmp_path):
         load_config(path, "carry_v0")
     assert str(error.value) == (
         f"{path}: entry 'carry_v0' has unknown keys ['n_env']; valid ones are ['checkpoint_every', "
-        "'env_kwargs', 'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'normalize', 'ppo', "
-        "'zero_init_action']"
+        "'env_kwargs', 'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'normalize', 'num_envs', "
+        "'ppo', 'zero_init_action']"
     )
     with pytest.raises(TrainConfigError) as error:
         load_config(path, "carry_v1")

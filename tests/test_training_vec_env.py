@@ -9,7 +9,7 @@ import pytest
 from gymnasium import spaces
 
 from coop_envs.carry_v0 import parallel_env
-from training.vec_env import AgentSetError, AgentSlots, ParallelEnvVecEnv
+from training.vec_env import AgentSetError, AgentSlots, ParallelEnvVecEnv, carry_vec_env
 
 
 class CountingEnv:
@@ -192,10 +192,47 @@ def test_subprocess_copies_match_in_process_ones():
 
 def test_agent_slots_stack_in_possible_agents_order():
     slots = AgentSlots(CountingEnv)
-    obs, infos = slots.reset(seed=4)
+    obs, infos = slots.reset([4])
     assert obs.shape == (2, 3) and infos == [{"reset": 1}, {"reset": 1}]
 
 
 def test_no_env_constructor_is_an_error():
     with pytest.raises(ValueError, match="env_fns must hold at least one environment constructor"):
         ParallelEnvVecEnv([], subprocess=False)
+
+
+def test_batched_teams_are_the_copies_of_single_envs_slot_for_slot():
+    """carry_vec_env (2 copies × 2 teams) against ParallelEnvVecEnv of 4 single envs, through
+    an automatic reset: observations, rewards, dones and terminal infos bit for bit."""
+    kwargs = {"max_cycles": 2, "decision_period": 0.01}
+    actions = np.random.default_rng(2).uniform(-1, 1, (3, 8, 21)).astype(np.float32)
+    batched = carry_vec_env(kwargs, n_processes=2, teams=2, subprocess=False)
+    single = ParallelEnvVecEnv([functools.partial(parallel_env, **kwargs)] * 4, subprocess=False)
+    assert batched.num_envs == single.num_envs == 8
+    assert batched.teams_per_copy == 2 and batched.n_agents == 2
+    assert batched.seed(30) == single.seed(30) == [30, 30, 31, 31, 32, 32, 33, 33]
+    np.testing.assert_array_equal(batched.reset(), single.reset())
+    ended = []
+    for a in actions:
+        obs_b, rew_b, done_b, infos_b = batched.step(a)
+        ended.append(done_b.all())
+        obs_s, rew_s, done_s, infos_s = single.step(a)
+        np.testing.assert_array_equal(obs_b, obs_s)
+        np.testing.assert_array_equal(rew_b, rew_s)
+        np.testing.assert_array_equal(done_b, done_s)
+        for info_b, info_s in zip(infos_b, infos_s, strict=True):
+            assert info_b.keys() == info_s.keys()
+            assert info_b["reward_tracking"] == info_s["reward_tracking"]
+            if "terminal_observation" in info_s:
+                np.testing.assert_array_equal(
+                    info_b["terminal_observation"], info_s["terminal_observation"]
+                )
+                assert info_b["TimeLimit.truncated"] is info_s["TimeLimit.truncated"] is True
+    assert ended == [False, True, False]  # the second step ended every team (max_cycles)
+    batched.close()
+    single.close()
+
+
+def test_carry_vec_env_refuses_bad_sizes():
+    with pytest.raises(ValueError, match="teams must be an integer ≥ 1, got 0"):
+        carry_vec_env({}, teams=0, subprocess=False)

@@ -4,13 +4,16 @@
 ::
 
     python -m training.train --env carry_v0 --robots 2 --timesteps N --seed S --out runs/NAME
-        [--config training/hyperparams/ppo.yaml] [--n-envs K] [--device auto|cpu|cuda]
+        [--config training/hyperparams/ppo.yaml] [--n-envs K] [--num-envs B]
+        [--device auto|cpu|cuda]
         [--set ppo.n_steps=64 --set env_kwargs.max_cycles=200 ...] [--no-progress-bar]
     python -m training.train --resume runs/NAME [--timesteps N]
 
-The humanoids are the slots of one SB3 VecEnv (:class:`~training.vec_env.ParallelEnvVecEnv`:
-``n_envs`` environment copies in subprocesses, ``n_robots`` slots each, one shared policy), with
-time-outs kept apart from terminations so that PPO bootstraps on them. ``N`` counts agent steps
+The humanoids are the slots of one SB3 VecEnv (:func:`~training.vec_env.carry_vec_env`:
+``n_envs`` subprocesses, each stepping a batch of ``num_envs`` teams together
+(:class:`~coop_envs.envs.batch.CarryBatch`), ``n_robots`` slots per team, one shared policy),
+with time-outs kept apart from terminations so that PPO bootstraps on them. Team k (counting
+every process's teams) starts from seed ``seed + k``. ``N`` counts agent steps
 (SB3's ``num_timesteps``); one environment step is ``n_robots`` of them.
 
 ``--out`` receives: ``config.yaml`` (the resolved configuration, written before training starts),
@@ -41,7 +44,6 @@ deterministic policy *is* the analytic controller at step 0 and exploration come
 from __future__ import annotations
 
 import argparse
-import functools
 import json
 import platform
 import sys
@@ -78,6 +80,7 @@ DEFAULT_CONFIG = Path(__file__).parent / "hyperparams" / "ppo.yaml"
 ENV_IDS = ("carry_v0",)
 _SECTIONS = {
     "n_envs",
+    "num_envs",
     "checkpoint_every",
     "eval_every",
     "eval_episodes",
@@ -105,7 +108,7 @@ class TrainArgs:
     timesteps: int = 100_000
     """Training budget in agent steps (``n_robots`` per environment step)."""
     seed: int = 0
-    """Seed of PPO and of the environment copies (copy ``c`` starts from ``seed + c``)."""
+    """Seed of PPO and of the teams (team ``k`` starts from ``seed + k``)."""
     out: str = "runs/carry"
     """Run directory."""
     config: str = str(DEFAULT_CONFIG)
@@ -113,7 +116,9 @@ class TrainArgs:
     overrides: tuple[str, ...] = ()
     """``SECTION.KEY=VALUE`` entries (VALUE parsed as YAML) applied over the file's entry."""
     n_envs: int | None = None
-    """Environment copies (subprocesses); None: the file's ``n_envs``."""
+    """Environment processes; None: the file's ``n_envs``."""
+    num_envs: int | None = None
+    """Teams per process, stepped together as one batch; None: the file's ``num_envs``."""
     device: str = "auto"
     """``"auto"`` (a GPU when torch sees one, else the CPU), ``"cpu"`` or ``"cuda"``."""
     progress_bar: bool = True
@@ -131,8 +136,10 @@ class TrainArgs:
             raise TrainConfigError(f"robots must be 2 or 4, got {self.robots!r}")
         if not (isinstance(self.timesteps, int) and self.timesteps >= 1):
             raise TrainConfigError(f"timesteps must be an integer ≥ 1, got {self.timesteps!r}")
-        if self.n_envs is not None and not (isinstance(self.n_envs, int) and self.n_envs >= 1):
-            raise TrainConfigError(f"n_envs must be an integer ≥ 1, got {self.n_envs!r}")
+        for name in ("n_envs", "num_envs"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, int) and value >= 1):
+                raise TrainConfigError(f"{name} must be an integer ≥ 1, got {value!r}")
         if self.device not in ("auto", "cpu", "cuda"):
             raise TrainConfigError(f"device must be 'auto', 'cpu' or 'cuda', got {self.device!r}")
 
@@ -180,6 +187,7 @@ def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
         _apply_override(entry, override)
     entry.setdefault("env_kwargs", {})
     entry.setdefault("n_envs", 1)
+    entry.setdefault("num_envs", 1)
     entry.setdefault("checkpoint_every", 50_000)
     entry.setdefault("eval_every", 25_000)
     entry.setdefault("eval_episodes", 2)
@@ -369,13 +377,14 @@ def train(args: TrainArgs) -> dict:
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from training.vec_env import ParallelEnvVecEnv
+    from training.vec_env import carry_vec_env
 
     out = Path(args.out)
     if args.resume:
         saved = _saved_config(out)
         entry = {k: saved[k] for k in _RESUMED_SECTIONS}
         n_envs = int(saved["n_envs"])
+        num_envs = int(saved.get("num_envs", 1))
         env_kwargs = dict(saved["env_kwargs"])
         normalized = bool(entry["normalize"]["obs"] or entry["normalize"]["reward"])
         checkpoint_path = latest_checkpoint(out / "checkpoints", normalized)
@@ -388,6 +397,7 @@ def train(args: TrainArgs) -> dict:
     else:
         entry = load_config(args.config, args.env, args.overrides)
         n_envs = args.n_envs if args.n_envs is not None else int(entry["n_envs"])
+        num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
         env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
     try:  # invalid keyword arguments fail here, before any subprocess starts
         parallel_env(**env_kwargs)
@@ -400,6 +410,7 @@ def train(args: TrainArgs) -> dict:
         "args": {**asdict(args), "overrides": list(args.overrides)},
         "env_id": args.env,
         "n_envs": n_envs,
+        "num_envs": num_envs,
         "device": device,
         "env_kwargs": env_kwargs,
         **{k: entry[k] for k in ("checkpoint_every", "eval_every", "eval_episodes", "eval_seed")},
@@ -415,8 +426,7 @@ def train(args: TrainArgs) -> dict:
     }
     if not args.resume:
         (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
-    env_fn = functools.partial(parallel_env, **env_kwargs)
-    venv = VecMonitor(ParallelEnvVecEnv([env_fn] * n_envs, subprocess=args.subprocess))
+    venv = VecMonitor(carry_vec_env(env_kwargs, n_envs, num_envs, subprocess=args.subprocess))
     norm = entry["normalize"]
     if args.resume:
         try:
@@ -425,7 +435,7 @@ def train(args: TrainArgs) -> dict:
             venv.close()
             raise
         venv = model.get_env()
-        return _learn(model, venv, args, out, entry, env_kwargs, n_envs, device, state)
+        return _learn(model, venv, args, out, entry, env_kwargs, (n_envs, num_envs), device, state)
     if norm["obs"] or norm["reward"]:
         venv = VecNormalize(
             venv,
@@ -451,10 +461,10 @@ def train(args: TrainArgs) -> dict:
     except BaseException:
         venv.close()
         raise
-    return _learn(model, venv, args, out, entry, env_kwargs, n_envs, device, None)
+    return _learn(model, venv, args, out, entry, env_kwargs, (n_envs, num_envs), device, None)
 
 
-def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, n_envs, device, state):
+def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, sizes, device, state):
     """Train ``model`` up to ``args.timesteps`` agent steps (from a checkpoint's ``state`` when
     resuming) and write the outputs; closes ``venv``."""
     from stable_baselines3.common.callbacks import CallbackList
@@ -481,8 +491,9 @@ def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, n_envs, d
         "resumed_from": resumed_from,
         "agent_steps": int(model.num_timesteps),
         "env_steps": int(model.num_timesteps) // args.robots,
-        "n_envs": n_envs,
-        "slots": n_envs * args.robots,
+        "n_envs": sizes[0],
+        "num_envs": sizes[1],
+        "slots": sizes[0] * sizes[1] * args.robots,
         "device": device,
         "wall_s": wall,
         "env_steps_per_s": throughput.env_steps_per_s,
@@ -524,6 +535,7 @@ def resume_args(out: str | Path, timesteps: int | None = None, **changes) -> Tra
     budget ``timesteps`` if given and ``changes`` (e.g. ``progress_bar``) applied."""
     saved = _saved_config(Path(out))["args"]
     fields = {k: saved[k] for k in ("env", "robots", "timesteps", "seed", "config", "n_envs")}
+    fields["num_envs"] = saved.get("num_envs")
     fields["overrides"] = tuple(saved.get("overrides", ()))
     if timesteps is not None:
         fields["timesteps"] = timesteps
@@ -543,7 +555,10 @@ def main(argv: list[str] | None = None) -> int:
         "--resume", metavar="RUN", help="go on with the run in RUN from its newest checkpoint"
     )
     parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML")
-    parser.add_argument("--n-envs", type=int, help="environment copies (subprocesses)")
+    parser.add_argument("--n-envs", type=int, help="environment processes")
+    parser.add_argument(
+        "--num-envs", type=int, help="teams per process, stepped together as one batch"
+    )
     parser.add_argument("--device", default="auto", choices=("auto", "cpu", "cuda"))
     parser.add_argument(
         "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", dest="overrides"
@@ -575,6 +590,7 @@ def main(argv: list[str] | None = None) -> int:
                     config=args.config,
                     overrides=tuple(args.overrides),
                     n_envs=args.n_envs,
+                    num_envs=args.num_envs,
                     device=args.device,
                     progress_bar=not args.no_progress_bar,
                 )

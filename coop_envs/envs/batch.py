@@ -131,9 +131,13 @@ class CarryBatch:
         num_teams: B ≥ 1.
         threads: threads that advance the teams' physics (1: none, in this thread).
 
+    A batch does not render (``render_mode`` is None): render a single environment.
+
     Each team has its own random generator (:meth:`reset` with a seed replaces it, without one
     the generator goes on), decision-step counter and last residual.
     """
+
+    render_mode = None
 
     def __init__(self, config: EnvConfig, num_teams: int, threads: int = 1) -> None:
         if not isinstance(num_teams, int | np.integer) or isinstance(num_teams, bool):

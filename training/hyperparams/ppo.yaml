@@ -2,8 +2,9 @@
 # ppo: keyword arguments of stable_baselines3.PPO (policy_kwargs.activation_fn by torch.nn name).
 # env_kwargs: keyword arguments of coop_envs.carry_v0.parallel_env (coop_envs.envs.EnvConfig);
 #   --robots overrides n_robots.
-# n_envs: environment copies, one subprocess each; each copy gives n_robots slots (parameter
-#   sharing), so a rollout holds n_envs · n_robots · n_steps agent steps.
+# n_envs: environment processes; num_envs: teams per process, stepped together as one batch
+#   (coop_envs.envs.batch.CarryBatch). Each team gives n_robots slots (parameter sharing), so a
+#   rollout holds n_envs · num_envs · n_robots · n_steps agent steps.
 # checkpoint_every, eval_every: in agent steps (SB3's num_timesteps); eval_episodes on seeds
 #   eval_seed, eval_seed + 1, ... (kept apart from the training seeds and the held-out ones).
 # normalize: SB3 VecNormalize of observations and returns (statistics saved beside the model).
@@ -11,6 +12,7 @@
 #   controller exactly (python -m training.train's docstring says why).
 carry_v0:
   n_envs: 2
+  num_envs: 1
   checkpoint_every: 50000
   eval_every: 50000
   eval_episodes: 3
