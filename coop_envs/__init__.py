@@ -25,6 +25,12 @@ def _register() -> None:
                 kwargs={"n_robots": n_robots},
                 disable_env_checker=False,
             )
+    if "coop_envs/DualArmShake-v0" not in gymnasium.registry:
+        gymnasium.register(
+            id="coop_envs/DualArmShake-v0",
+            entry_point="coop_envs.dualarm.env:DualArmShakeEnv",
+            disable_env_checker=False,
+        )
 
 
 _register()

@@ -1,0 +1,54 @@
+"""The §6.5 scene: friction only, torque motors only, and a Pinocchio model that matches it."""
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from coop_envs.dualarm.scene import OBJECT_INERTIA, ShakeScene, ShakeSceneConfig, ShakeSceneError
+from coop_envs.robot.model import HumanoidModel
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return ShakeScene(ShakeSceneConfig(mass_scale=1.05, friction_scale=0.9))
+
+
+def test_no_weld_and_only_torque_motors(scene):
+    assert scene.model.neq == 0
+    assert scene.model.nu == 28
+    assert np.all(scene.model.actuator_biastype == mujoco.mjtBias.mjBIAS_NONE)
+
+
+def test_object_is_randomised_with_its_com_at_the_box_centre(scene):
+    m = scene.model
+    assert m.body_mass[scene.object_body] == pytest.approx(0.5 * 1.05)
+    assert np.allclose(m.body_inertia[scene.object_body], 1.05 * np.array(OBJECT_INERTIA))
+    assert np.allclose(m.body_ipos[scene.object_body], 0.0)
+    assert np.allclose(m.geom_friction[scene.palm_geoms, 0], 0.5 * 0.9)
+
+
+def test_palms_touch_the_box_faces_in_the_keyframe(scene):
+    data = scene.make_data()
+    position, _ = scene.object_pose(data)
+    palms, rotations = scene.palm_poses(data)
+    assert np.allclose(palms[:, 1] - position[1], [-0.095, 0.095], atol=1e-4)
+    assert np.allclose(rotations[:, :, 2], [[0, 1, 0], [0, -1, 0]], atol=1e-3)  # normals inward
+
+
+def test_mass_matrix_and_bias_match_the_controller_model(scene):
+    data = scene.make_data()
+    model = HumanoidModel("hoap2_like")
+    q = HumanoidModel.q_from_mujoco(data.qpos[scene.robot.qpos])
+    mass = pin.crba(model.model, model.data, q)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    full = np.zeros((scene.model.nv, scene.model.nv))
+    mujoco.mj_fullM(scene.model, data, full)
+    assert np.allclose(mass, full[scene.robot.qvel, scene.robot.qvel], atol=1e-12)
+    bias = pin.nonLinearEffects(model.model, model.data, q, np.zeros(34))
+    assert np.allclose(bias, data.qfrc_bias[scene.robot.qvel], atol=1e-10)
+
+
+def test_bad_config_is_refused():
+    with pytest.raises(ShakeSceneError, match="palm_friction must be a positive finite number"):
+        ShakeSceneConfig(palm_friction=0.0)
