@@ -2,24 +2,30 @@
 
 ::
 
-    python -m coop_envs.bench [--robots 2 4] [--steps 100] [--decision-period 0.02] [--seed 0]
-        [--json PATH] [--against REF [--repeats 3]]
+    python -m coop_envs.bench [--robots 2 4] [--teams 1 4 16 32 64] [--threads 1]
+        [--steps 100] [--decision-period 0.02] [--seed 0] [--json PATH]
+        [--against REF [--repeats 3]]
 
-For each team size it runs ``--steps`` zero-action steps of ``carry_v0`` (the analytic
-baseline; an episode that ends is reset, the reset not timed) and prints
+For each team size n and batch size B it steps a :class:`~coop_envs.envs.batch.CarryBatch`
+of B teams (what every front end steps; ``--threads`` advance the physics) for ``--steps``
+zero-action decision steps (the analytic baseline; one untimed step first, in which the
+controllers start; an episode that ends is reset, the reset not timed) and prints
 
-* env steps per second and the real-time factor (simulated seconds per wall second);
+* env steps per second (one team's decision step is one env step, so B of them per batch step),
+  of wall time and of the process's CPU time (the per-core figure when threads are used), and
+  the real-time factor (simulated seconds of all teams per wall second);
 * the ratio of one env step's cost to the bare MuJoCo substeps it contains, the bare cost
-  measured in the same run: as many ``mj_step`` calls from the reset state, servos holding the
-  keyframe posture, with nothing else;
+  measured in the same run: as many ``mj_step`` calls of one team from the reset state, servos
+  holding the keyframe posture, with nothing else;
 * the team controller's cost per robot per control period [µs];
 * the cost of one simulated humanoid-second against Gymnasium's ``Humanoid-v5`` measured in the
   same run (zero actions; skipped with a note when Gymnasium's MuJoCo environments do not
   import, e.g. without ``imageio``);
-* the per-component profile of the time in ``env.step``: physics (``mj_step`` and the sensor
-  read-out of each substep), the controller (split into the walking controllers' estimation,
-  footstep planner, preview control, IK, inverse dynamics, balance feedback, and the rest: the
-  team law), the metrics, the observation and the reward; ``other`` is the adapter's own share.
+* the per-component profile of the step: physics (``mj_step`` and the sensor read-out of each
+  substep), the controller (split into the walking controllers' estimation, footstep planner,
+  preview control, IK, inverse dynamics, balance feedback, and the rest: the team law), the
+  metrics, the observation and the reward; ``other`` is the batch's own share (with threads,
+  shares of CPU time).
 
 ``--against REF`` measures a git commit of this repository side by side with the working tree,
 in one run: REF is exported (``git archive``) into a temporary folder, and both versions run
@@ -94,18 +100,20 @@ def benchmark(
     threads: int = 1,
 ) -> dict:
     """Time ``steps`` zero-action decision steps of a batch of ``teams`` teams of ``n_robots``
-    humanoids (module docstring); a team whose episode ends is reset (not timed)."""
+    humanoids (module docstring), after one untimed step in which the controllers start; a
+    team whose episode ends is reset (not timed)."""
     if steps < 1:
         raise ValueError(f"steps must be ≥ 1, got {steps}")
     batch = CarryBatch(
-        EnvConfig(n_robots=n_robots, decision_period=decision_period, max_cycles=steps),
+        EnvConfig(n_robots=n_robots, decision_period=decision_period, max_cycles=steps + 1),
         teams,
         threads=threads,
     )
     batch.reset(seeds=[seed + b for b in range(teams)])
+    zero = np.zeros((teams, n_robots, ACTION_SIZE))
+    batch.step(zero)  # not timed: the controllers start (preview gains, initial IK)
     for core in batch.cores:
         core.profile.clear()
-    zero = np.zeros((teams, n_robots, ACTION_SIZE))
     wall = cpu = 0.0
     episodes = teams
     for _ in range(steps):

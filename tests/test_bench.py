@@ -17,6 +17,14 @@ def test_benchmark_figures_are_consistent():
     assert r["profile_s"]["physics"] > 0 and r["profile_s"]["controller.ik"] > 0
 
 
+def test_a_batch_counts_every_team_and_threads_count_cpu_time():
+    r = bench.benchmark(2, steps=2, decision_period=0.01, teams=2, threads=2)
+    assert r["substeps"] == 2 * 2 * 2 * 5 and r["sim_s"] == pytest.approx(0.04)
+    assert r["steps_per_s"] == pytest.approx(4 / r["wall_s"])
+    assert r["steps_per_cpu_s"] == pytest.approx(4 / r["cpu_s"])
+    assert sum(r["profile_s"].values()) == pytest.approx(r["cpu_s"])
+
+
 def test_cli_prints_the_table(capsys, tmp_path):
     out = tmp_path / "bench.json"
     assert (

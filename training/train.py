@@ -24,7 +24,10 @@ the generators' and callbacks' state, :mod:`training.checkpoints`),
 ``tb/`` (TensorBoard: SB3's losses and rollout statistics, ``eval/*`` — the internal-force peak
 and spikes, the ZMP margin minimum, falls, tracking error, return — and ``throughput/*``),
 ``evaluations.json`` (the first row is the starting policy) and ``summary.json`` (throughput,
-wall time).
+wall time). Throughput (``throughput/env_steps_per_s`` in TensorBoard and the summary) counts
+environment steps (``n_robots`` agent steps each) per second of collection and PPO updates; the
+time of the periodic evaluations and checkpoints is reported apart (``evaluation_s``,
+``checkpoint_s``). ``python -m training.throughput`` compares it with the batch's raw rate.
 Hyperparameters come from the YAML file keyed by env id; ``--set`` overrides any entry.
 
 ``--resume runs/NAME`` goes on with a run that was stopped or killed: from its newest complete
@@ -246,20 +249,32 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Throughput(BaseCallback):
-        """Environment steps per second, overall and while collecting rollouts."""
+        """Environment steps per second of collection and updates together (``env_steps_per_s``)
+        and of collection alone (``collect_env_steps_per_s``); the time of the ``side_tasks``
+        (callbacks with an ``elapsed_s``: the evaluations and checkpoints) is left out of both."""
+
+        def __init__(self, side_tasks) -> None:
+            super().__init__()
+            self.side_tasks = side_tasks
+
+        def _side_s(self) -> float:
+            return sum(task.elapsed_s for task in self.side_tasks)
 
         def _on_training_start(self) -> None:
             self.start = time.perf_counter()
+            self.start_side = self._side_s()
             self.start_timesteps = self.num_timesteps  # nonzero when resumed
             self.collect_s = 0.0
             self.collected = 0
 
         def _on_rollout_start(self) -> None:
             self.rollout_start = time.perf_counter()
+            self.rollout_side = self._side_s()
             self.rollout_steps = self.num_timesteps
 
         def _on_rollout_end(self) -> None:
-            self.collect_s += time.perf_counter() - self.rollout_start
+            elapsed = time.perf_counter() - self.rollout_start
+            self.collect_s += elapsed - (self._side_s() - self.rollout_side)
             self.collected += self.num_timesteps - self.rollout_steps
             self.logger.record("throughput/env_steps_per_s", self.env_steps_per_s)
             self.logger.record("throughput/collect_env_steps_per_s", self.collect_env_steps_per_s)
@@ -269,7 +284,8 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
 
         @property
         def wall_s(self) -> float:
-            return time.perf_counter() - self.start
+            """Collection and updates since the start [s]."""
+            return time.perf_counter() - self.start - (self._side_s() - self.start_side)
 
         @property
         def env_steps_per_s(self) -> float:
@@ -292,6 +308,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
             self.next = self.every
             self.history = []
             self.best = -np.inf
+            self.elapsed_s = 0.0
 
         def _on_training_start(self) -> None:
             # step 0: the starting policy (the analytic controller when zero-init); a resumed
@@ -314,6 +331,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
             return True
 
         def evaluate(self) -> None:
+            t0 = time.perf_counter()
             act = policy_function(self.model, self.model.get_vec_normalize_env())
             runs = [run_episode(env_kwargs, seed, act) for seed in self.seeds]
             team = [r["internal"]["team"] for r in runs if "team" in r["internal"]]
@@ -344,6 +362,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
             if row["return_mean"] > self.best:
                 self.best = row["return_mean"]
                 _save(self.model, out / "best_model.zip")
+            self.elapsed_s += time.perf_counter() - t0
 
     class Checkpoint(BaseCallback):
         """Every ``checkpoint_every`` agent steps: :func:`training.checkpoints.save_checkpoint`
@@ -354,20 +373,24 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
             self.every = max(int(entry["checkpoint_every"]), 1)
             self.evaluation = evaluation
             self.next = self.every
+            self.elapsed_s = 0.0
 
         def _on_training_start(self) -> None:
             self.next = (self.num_timesteps // self.every + 1) * self.every
 
         def _on_step(self) -> bool:
             if self.num_timesteps >= self.next:
+                t0 = time.perf_counter()
                 self.next += self.every
                 save_checkpoint(
                     self.model, out / "checkpoints", {"evaluation": self.evaluation.state()}
                 )
+                self.elapsed_s += time.perf_counter() - t0
             return True
 
     evaluation = CarryEval()
-    return Throughput(), evaluation, Checkpoint(evaluation)
+    checkpoint = Checkpoint(evaluation)
+    return Throughput([evaluation, checkpoint]), evaluation, checkpoint
 
 
 def train(args: TrainArgs) -> dict:
@@ -496,6 +519,8 @@ def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, sizes, de
         "slots": sizes[0] * sizes[1] * args.robots,
         "device": device,
         "wall_s": wall,
+        "evaluation_s": evaluation.elapsed_s,
+        "checkpoint_s": checkpoint.elapsed_s,
         "env_steps_per_s": throughput.env_steps_per_s,
         "collect_env_steps_per_s": throughput.collect_env_steps_per_s,
         "evaluations": evaluation.history,
