@@ -60,14 +60,25 @@ __all__ = ["against", "benchmark", "humanoid_v5_cost", "main"]
 _WALKING = ("estimation", "planner", "preview", "ik", "dynamics", "feedback")
 
 
-def _bare_substeps(core, count: int, seed: int) -> float:
-    """Wall time [s] of ``count`` bare ``mj_step`` of one team from a fresh reset."""
-    core.reset(np.random.default_rng(seed))
-    model, data = core.model, core.data
-    t0 = time.perf_counter()
-    for _ in range(count):
-        mujoco.mj_step(model, data)
-    return time.perf_counter() - t0
+def _bare_substeps(core, count: int, seed: int, least: int = 2000) -> float:
+    """Wall time [s] of ``count`` bare ``mj_step`` of one team from a fresh reset (measured
+    over at least ``least`` steps, from as many resets as that takes, and scaled to ``count``:
+    a short sample is too noisy to divide by)."""
+    model = core.model
+    total = max(count, least)
+    per_reset = max(count, 1)
+    wall = 0.0
+    done = 0
+    while done < total:
+        core.reset(np.random.default_rng(seed))
+        data = core.data
+        steps = min(per_reset, total - done)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+        wall += time.perf_counter() - t0
+        done += steps
+    return wall * count / total
 
 
 def humanoid_v5_cost(steps: int = 1000, seed: int = 0) -> float | None:

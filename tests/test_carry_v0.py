@@ -56,8 +56,9 @@ frame = env.render()
 assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 0, frame.shape
 env.step({a: np.zeros(21) for a in env.agents})
 assert env.render().shape == (48, 64, 3)
-env.reset(seed=1)  # a new scene: the renderer is rebuilt
-assert env.render().shape == (48, 64, 3)
+renderer = env._renderer._renderer
+env.reset(seed=1)  # the scene is compiled once: the renderer (and a "human" viewer) stays
+assert env.render().shape == (48, 64, 3) and env._renderer._renderer is renderer
 env.close()
 """
 

@@ -103,3 +103,27 @@ def test_scene_errors_surface_at_construction():
 def test_control_step_before_reset():
     with pytest.raises(RuntimeError, match=r"call reset\(\) before control_step\(\)"):
         CarryCore(EnvConfig()).control_step()
+
+
+def test_a_reset_reuses_the_compiled_scene_and_equals_a_fresh_core():
+    """Compiled once: a reset changes the drawn mass (mj_setConst), grasp offsets and keyframe
+    in place, and the episode is bit for bit the one of a core built for it."""
+    cfg = EnvConfig(max_cycles=10, grasp_offset=0.005, initial_joint_noise=0.02)
+    reused = CarryCore(cfg)
+    reused.reset(np.random.default_rng(1))
+    model, data = reused.model, reused.data
+    for _ in range(10):
+        reused.control_step()
+    reused.reset(np.random.default_rng(2))
+    assert reused.model is model and reused.data is data
+    fresh = CarryCore(cfg)
+    fresh.reset(np.random.default_rng(2))
+    obj = fresh.object_body
+    assert model.body_mass[obj] == fresh.model.body_mass[obj] != CarryCore(cfg).nominal_mass
+    np.testing.assert_array_equal(model.site_pos, fresh.model.site_pos)
+    np.testing.assert_array_equal(model.body_subtreemass, fresh.model.body_subtreemass)
+    for _ in range(10):
+        reused.control_step()
+        fresh.control_step()
+    np.testing.assert_array_equal(reused.data.qpos, fresh.data.qpos)
+    np.testing.assert_array_equal(reused.record.internal, fresh.record.internal)

@@ -157,13 +157,18 @@ class CarryCore:
             [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(self.n)]
         )
         self.humanoid = HumanoidModel(config.robot) if humanoid is None else humanoid
-        scene_config = config.scene_config
-        try:
-            nominal = Scene(scene_config)
+        try:  # compiled once; each reset changes only what the seed draws
+            self._scene = Scene(config.scene_config)
         except ConfigError as error:
             raise EnvConfigError(str(error)) from error
-        self.nominal_mass = float(nominal.object_mass)
-        self.nq, self.nv = nominal.model.nq, nominal.model.nv
+        self.nominal_mass = float(self._scene.object_mass)
+        self.nq, self.nv = self._scene.model.nq, self._scene.model.nv
+        model = self._scene.model
+        self._grasp_site_ids = np.array(
+            [model.site(f"object_grasp_{i}_{side}").id for i in range(self.n) for side in C.SIDES]
+        )  # (p,) in grasp-offset order
+        self._grasp_site_pos0 = model.site_pos[self._grasp_site_ids].copy()
+        self.data = None
         base = config.carry_config if config.carry_config is not None else CarryConfig()
         walking = base.walking
         if walking.period != config.control_period:
@@ -208,11 +213,7 @@ class CarryCore:
 
     def _apply_initial_perturbation(self, perturbation: Perturbation) -> None:
         scene, model, data = self.scene, self.model, self.data
-        if np.any(perturbation.grasp_offsets):
-            for i in range(self.n):
-                for k, side in enumerate(C.SIDES):
-                    site = model.site(f"object_grasp_{i}_{side}").id
-                    model.site_pos[site] += perturbation.grasp_offsets[2 * i + k]
+        model.site_pos[self._grasp_site_ids] = self._grasp_site_pos0 + perturbation.grasp_offsets
         if np.any(perturbation.joint_offsets):
             for i, index in enumerate(scene.robots):
                 start = index.qpos.start + 7
@@ -229,14 +230,19 @@ class CarryCore:
             mujoco.mj_forward(model, data)
 
     def reset(self, rng: np.random.Generator) -> None:
-        """Start a new episode: scene with the drawn object mass, perturbations, controller."""
+        """Start a new episode: the drawn object mass and perturbations applied to the scene
+        compiled at construction (the same ``model`` and ``data`` objects every episode), a new
+        team controller."""
         cfg = self.config
         perturbation = self._draw(rng)
         mass = self.nominal_mass * perturbation.mass_factor
-        scene_config = type(cfg.scene_config)(**{**cfg.scene_config.__dict__, "object_mass": mass})
-        self.scene = scene = Scene(scene_config)
+        self.scene = scene = self._scene
         self.model = model = scene.model
-        self.data = data = scene.make_data("grasp")
+        if self.data is None:
+            self.data = mujoco.MjData(model)
+        data = self.data
+        scene.set_object_mass(mass, data)
+        scene.reset(data, "grasp")
         self._apply_initial_perturbation(perturbation)
         self.perturbation = perturbation
         self.readout = SensorReadout(scene)

@@ -2,8 +2,8 @@
 
 Offscreen rendering needs an OpenGL backend chosen before mujoco is imported
 (``MUJOCO_GL=egl`` with ``libegl1``, or ``MUJOCO_GL=osmesa`` with ``libosmesa6``). The camera
-follows the object. Each reset builds a new scene (the object mass is drawn), so the renderer
-is rebuilt with it.
+follows the object. The scene is compiled once per environment (a reset changes the drawn
+mass in place), so the renderer and the ``"human"`` viewer stay open across resets.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ class Renderer:
         self.camera.elevation = -15.0
 
     def reset(self, core) -> None:
-        """Drop what was bound to the previous episode's model."""
+        """Bind to ``core``'s model (a different model, e.g. another core's: drop the old one)."""
         if core.model is not self._model:
             self.close()
             self._model = core.model

@@ -246,13 +246,7 @@ class Scene:
             self.object_mass = defaults["mass"] * cfg.n_robots
         else:
             self.object_mass = cfg.object_mass
-        if cfg.object_inertia is None:
-            a, b, c = self.object_size
-            m = self.object_mass
-            inertia = (m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12)
-        else:
-            inertia = cfg.object_inertia
-        self.object_inertia = np.asarray(inertia, dtype=float)
+        self.object_inertia = self._inertia_of(self.object_mass)
         if cfg.with_object and 0.5 * pairs_y + hand_y > 0.5 * self.object_size[1]:
             outer = 0.5 * pairs_y + hand_y
             raise ConfigError(
@@ -438,7 +432,32 @@ class Scene:
         self.velocity_actuators = np.stack([r.velocity_actuators for r in self.robots])
         self.torque_actuators = np.stack([r.torque_actuators for r in self.robots])
 
+    def _inertia_of(self, mass: float) -> np.ndarray:
+        """Principal moments of the object [kg·m²]: the configured ones, else the solid box."""
+        if self.config.object_inertia is not None:
+            return np.asarray(self.config.object_inertia, dtype=float)
+        a, b, c = self.object_size
+        return np.array(
+            [mass * (b * b + c * c) / 12, mass * (a * a + c * c) / 12, mass * (a * a + b * b) / 12]
+        )
+
     # ---- run time ----
+    def set_object_mass(self, mass: float, data: mujoco.MjData) -> None:
+        """Give the compiled model's object the mass ``mass`` [kg] (and the solid box's inertia
+        unless ``object_inertia`` was configured), then recompute the model's derived constants
+        (``mj_setConst``, which uses ``data`` as scratch: reset it afterwards). What an episode
+        that draws its object mass changes, without compiling the scene again."""
+        if not self.config.with_object:
+            raise ConfigError("set_object_mass: this scene was built without the object")
+        if not (math.isfinite(mass) and mass > 0):
+            raise ConfigError(f"object mass must be a positive number of kg, got {mass}")
+        body = self.model.body(OBJECT_BODY).id
+        self.object_mass = float(mass)
+        self.object_inertia = self._inertia_of(self.object_mass)
+        self.model.body_mass[body] = self.object_mass
+        self.model.body_inertia[body] = self.object_inertia
+        mujoco.mj_setConst(self.model, data)
+
     def make_data(self, keyframe: str = "grasp") -> mujoco.MjData:
         """A fresh :class:`mujoco.MjData`, reset to ``keyframe``."""
         data = mujoco.MjData(self.model)
