@@ -8,7 +8,7 @@ import pytest
 
 import coop_envs.controllers.carry as carry_module
 from baselines.evaluate import run_carry
-from coop_envs.controllers.carry import CONTROLLERS, CarryConfig, carry_basis
+from coop_envs.controllers.carry import CONTROLLERS, CarryConfig, carry_basis, feet_from_hands
 from coop_envs.sim import Scene, SceneConfig, SensorReadout
 from coop_envs.sim.scene import OBJECT_BODY
 from coop_envs.spatial import wrenches_to_point
@@ -93,3 +93,14 @@ def test_config_validation_messages():
         CarryConfig(controller="solo")
     with pytest.raises(ValueError, match=r"footsteps must be 'path' or 'planner', got 'hop'"):
         CarryConfig(footsteps="hop")
+
+
+def test_feet_from_hands_wraps_the_heading_of_a_robot_facing_minus_x():
+    """Robot B faces −x: its sole yaws sit near ±π and may straddle it (joint noise); the mean
+    heading must stay near π, so the feet sit straight behind the hands (offset yaw ≈ 0)."""
+    right, left = np.array([0.3, 0.2, 0.9]), np.array([0.3, -0.2, 0.9])  # facing −x
+    for yaws in ([np.pi - 0.01, np.pi - 0.02], [np.pi - 0.01, -np.pi + 0.01]):
+        feet = np.array([[0.6, 0.1, yaws[0]], [0.6, -0.1, yaws[1]]])
+        offset = feet_from_hands(right, left, feet)
+        np.testing.assert_allclose(offset[:2], [-0.3, 0.0], atol=1e-12)
+        assert abs(offset[2]) < 0.02, yaws

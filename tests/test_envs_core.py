@@ -127,3 +127,10 @@ def test_a_reset_reuses_the_compiled_scene_and_equals_a_fresh_core():
         fresh.control_step()
     np.testing.assert_array_equal(reused.data.qpos, fresh.data.qpos)
     np.testing.assert_array_equal(reused.record.internal, fresh.record.internal)
+
+
+def test_every_periodic_law_runs_at_the_control_period():
+    """The arm laws (leader impedance, follower damping) integrate over the control period as
+    the walking controllers do; a changed control_period must reach all three."""
+    cfg = CarryCore(EnvConfig(control_period=0.004, controller="leader_follower")).carry_config
+    assert cfg.walking.period == cfg.impedance.period == cfg.damping.period == 0.004

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from coop_envs.robot import constants as C
-from coop_envs.sim.scene import ConfigError, Scene, SceneConfig, robot_prefix
+from coop_envs.sim.scene import OBJECT_BODY, ConfigError, Scene, SceneConfig, robot_prefix
 
 N = C.NUM_ACTUATED
 ROBOT_BODIES = 34  # waist + 12 leg links + 2 feet + 2 chest links + head + 14 arm links + 2 hands
@@ -214,3 +214,16 @@ def test_object_too_short_for_the_hands():
         r"use at least 0.500 m$",
     ):
         Scene(SceneConfig(n_robots=2, object_size=(0.5, 0.3, 0.3)))
+
+
+@pytest.mark.parametrize("robot", ["hrp2_like", "hoap2_like"])
+def test_the_object_mass_centre_is_the_box_centre(robot):
+    """The controllers model the box as a solid box about its centre: its CoM and principal
+    axes must be the body frame's (MjSpec once put the CoM at the body position again, in the
+    body frame: 0.8 m above the box)."""
+    scene = Scene(SceneConfig(robot=robot))
+    data = scene.make_data("grasp")
+    body = scene.model.body(OBJECT_BODY).id
+    np.testing.assert_array_equal(scene.model.body_ipos[body], [0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(scene.model.body_iquat[body], [1.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(data.xipos[body], data.xpos[body], atol=1e-12)

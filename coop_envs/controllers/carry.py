@@ -48,6 +48,7 @@ from coop_envs.cooperation import InternalWrenchBasis, team_basis
 from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.spatial import GRAVITY, so3_exp
+from coop_envs.walking.footsteps import mean_heading, wrap_angle
 from coop_envs.walking.planner import reference_pose_from_hands
 
 __all__ = [
@@ -58,6 +59,7 @@ __all__ = [
     "RobotReading",
     "TeamResidual",
     "carry_basis",
+    "feet_from_hands",
 ]
 
 CONTROLLERS = ("symmetry", "position_only", "leader_follower")
@@ -209,6 +211,25 @@ def _planar_inverse(a: np.ndarray) -> np.ndarray:
     return np.array([-c * a[0] - s * a[1], s * a[0] - c * a[1], -a[2]])
 
 
+def feet_from_hands(right_hand, left_hand, feet) -> np.ndarray:
+    """The mid-feet frame seen from the hands' mid-point frame, planar ``[x, y, ψ]``.
+
+    The mid-feet frame sits at the mid-point of the two soles with their mean heading (wrapped:
+    a robot facing −x has sole yaws near ±π, and they may straddle it); the hands' frame is
+    :func:`~coop_envs.walking.planner.reference_pose_from_hands`. §6.4.1 plans the feet from
+    the hands' mid-point: the team controller keeps this offset, measured at the grasp.
+
+    Args:
+        right_hand, left_hand: (3,) hand positions in {W} [m].
+        feet: (2, 3) planar sole poses ``[x, y, ψ]``, rows right, left.
+    """
+    hands = reference_pose_from_hands(right_hand, left_hand)
+    middle = 0.5 * (feet[0, :2] + feet[1, :2])
+    offset = _planar_compose(_planar_inverse(hands), np.array([*middle, mean_heading(feet[:, 2])]))
+    offset[2] = wrap_angle(offset[2])
+    return offset
+
+
 class CarryController:
     """The team controller (module docstring).
 
@@ -277,14 +298,9 @@ class CarryController:
         self.law.reset(positions, rotations)
         # the planner's reference frame sits at the mid-feet; keep its pose relative to the
         # hands' mid-point frame at the grasp (§6.4.1: targets from the hands' mid-point)
-        self._feet_from_hands = []
-        for i in range(n):
-            hands = reference_pose_from_hands(positions[2 * i], positions[2 * i + 1])
-            middle = 0.5 * (feet[i, 0, :2] + feet[i, 1, :2])
-            heading = feet[i, 0, 2] + 0.5 * (feet[i, 1, 2] - feet[i, 0, 2])
-            self._feet_from_hands.append(
-                _planar_compose(_planar_inverse(hands), np.array([*middle, heading]))
-            )
+        self._feet_from_hands = [
+            feet_from_hands(positions[2 * i], positions[2 * i + 1], feet[i]) for i in range(n)
+        ]
         self._impedance = ArmImpedanceLaw(1, cfg.impedance)
         self._damping = [ArmDampingLaw(1, cfg.damping) for _ in range(n)]
         self._lf_hands = positions.copy()  # world hand references of the leader–follower mode

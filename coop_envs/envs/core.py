@@ -24,6 +24,7 @@ same seed when ``max_cycles · decision_period`` equals ``run_carry``'s ``durati
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import NamedTuple
@@ -170,16 +171,18 @@ class CarryCore:
         self._grasp_site_pos0 = model.site_pos[self._grasp_site_ids].copy()
         self.data = None
         base = config.carry_config if config.carry_config is not None else CarryConfig()
-        walking = base.walking
-        if walking.period != config.control_period:
-            walking = type(walking)(**{**walking.__dict__, "period": config.control_period})
+        # every law that integrates over a period runs at the environment's control period
+        periodic = {
+            name: dataclasses.replace(getattr(base, name), period=config.control_period)
+            for name in ("walking", "impedance", "damping")
+        }
         self.carry_config = CarryConfig(
             **{
                 **base.__dict__,
                 "controller": config.controller,
                 "speed": config.speed,
                 "start_time": base.start_time if config.start_time is None else config.start_time,
-                "walking": walking,
+                **periodic,
             }
         )
         self.fall = FallCriterion(config.fall_height_fraction, config.fall_tilt_limit)

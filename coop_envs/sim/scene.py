@@ -299,6 +299,10 @@ class Scene:
             )
             body.add_freejoint(name=OBJECT_JOINT)
             body.explicitinertial = True
+            # the CoM at the box centre, principal axes along the box's: without ipos MjSpec
+            # puts the CoM at the body's position again, in the body frame (0.8 m above it)
+            body.ipos = [0.0, 0.0, 0.0]
+            body.iquat = [1.0, 0.0, 0.0, 0.0]
             body.mass = self.object_mass
             body.inertia = self.object_inertia.tolist()
             body.add_geom(
