@@ -5,7 +5,15 @@ import numpy as np
 import pytest
 
 from coop_envs.robot import constants as C
-from coop_envs.sim.scene import OBJECT_BODY, ConfigError, Scene, SceneConfig, robot_prefix
+from coop_envs.sim.scene import (
+    FLOOR_MATERIAL,
+    OBJECT_BODY,
+    ConfigError,
+    Scene,
+    SceneConfig,
+    robot_colour,
+    robot_prefix,
+)
 
 N = C.NUM_ACTUATED
 ROBOT_BODIES = 34  # waist + 12 leg links + 2 feet + 2 chest links + head + 14 arm links + 2 hands
@@ -227,3 +235,15 @@ def test_the_object_mass_centre_is_the_box_centre(robot):
     np.testing.assert_array_equal(scene.model.body_ipos[body], [0.0, 0.0, 0.0])
     np.testing.assert_array_equal(scene.model.body_iquat[body], [1.0, 0.0, 0.0, 0.0])
     np.testing.assert_allclose(data.xipos[body], data.xpos[body], atol=1e-12)
+
+
+def test_each_robot_has_its_colour_and_the_floor_is_textured():
+    scene = Scene(SceneConfig(n_robots=4))
+    model = scene.model
+    for i in range(4):
+        waist = model.geom(f"{robot_prefix(i)}waist_geom").id
+        np.testing.assert_allclose(model.geom_rgba[waist], robot_colour(i), atol=1e-6)
+    assert len({tuple(robot_colour(i)) for i in range(4)}) == 4
+    floor = model.geom("floor").id
+    assert model.geom_matid[floor] == model.material(FLOOR_MATERIAL).id
+    assert model.ntex == 2  # the floor's checker and the sky

@@ -32,11 +32,14 @@ from coop_envs.robot import constants as C
 from coop_envs.robot.mjcf import PARAMS_BY_NAME, asset_path, half_sitting_qpos
 
 __all__ = [
+    "FLOOR_MATERIAL",
     "LAYOUTS",
+    "ROBOT_COLOURS",
     "ConfigError",
     "RobotIndex",
     "Scene",
     "SceneConfig",
+    "robot_colour",
     "robot_prefix",
 ]
 
@@ -196,6 +199,51 @@ class RobotIndex(NamedTuple):
     welds: np.ndarray  # (2,) equality ids, right then left hand; empty without an object
 
 
+FLOOR_MATERIAL = "floor_grid"
+ROBOT_COLOURS = (
+    (0.26, 0.47, 0.71, 1.0),  # blue
+    (0.89, 0.47, 0.18, 1.0),  # orange
+    (0.30, 0.63, 0.32, 1.0),  # green
+    (0.58, 0.40, 0.74, 1.0),  # purple
+    (0.55, 0.34, 0.29, 1.0),  # brown
+    (0.85, 0.45, 0.70, 1.0),  # pink
+)
+"""The link colour of robot i is ``ROBOT_COLOURS[i % 6]`` (the soles keep their dark grey)."""
+
+
+def robot_colour(index: int) -> list[float]:
+    """RGBA of robot ``index``'s links."""
+    return list(ROBOT_COLOURS[index % len(ROBOT_COLOURS)])
+
+
+def _add_looks(spec: mujoco.MjSpec) -> None:
+    """A gradient sky and a checkered floor (visual only: no effect on the physics)."""
+    spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=[0.45, 0.65, 0.85],
+        rgb2=[0.05, 0.08, 0.12],
+        width=512,
+        height=3072,
+    )
+    spec.add_texture(
+        name=FLOOR_MATERIAL,
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=[0.22, 0.30, 0.38],
+        rgb2=[0.14, 0.20, 0.27],
+        mark=mujoco.mjtMark.mjMARK_EDGE,
+        markrgb=[0.75, 0.75, 0.75],
+        width=300,
+        height=300,
+    )
+    material = spec.add_material(
+        name=FLOOR_MATERIAL, texrepeat=[1.0, 1.0], texuniform=True, reflectance=0.15
+    )
+    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = FLOOR_MATERIAL
+
+
 def _yaw_quat(yaw: float) -> np.ndarray:
     return np.array([math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)])
 
@@ -277,12 +325,13 @@ class Scene:
         spec.option.timestep = cfg.timestep
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         spec.worldbody.add_light(name="sun", pos=[0, 0, 4], dir=[0, 0, -1])
+        _add_looks(spec)
         spec.worldbody.add_geom(
             name="floor",
             type=mujoco.mjtGeom.mjGEOM_PLANE,
             size=[0, 0, 0.05],
             solref=list(cfg.floor_solref),
-            rgba=[0.8, 0.8, 0.8, 1],
+            material=FLOOR_MATERIAL,
         )
         for i, (x, y, _, yaw) in enumerate(self.base_poses):
             child = mujoco.MjSpec.from_file(str(asset_path(cfg.robot)))
@@ -290,6 +339,9 @@ class Scene:
             for key in list(child.keys):
                 child.delete(key)
             child.nkey = 0
+            for geom in child.geoms:  # the links (visual only) in the robot's own colour
+                if geom.contype == 0 and geom.conaffinity == 0:
+                    geom.rgba = robot_colour(i)
             frame = spec.worldbody.add_frame(pos=[x, y, 0.0], quat=_yaw_quat(yaw).tolist())
             frame.attach_body(child.body(C.ROOT_BODY), robot_prefix(i), "")
 
@@ -309,7 +361,7 @@ class Scene:
                 name="object_box",
                 type=mujoco.mjtGeom.mjGEOM_BOX,
                 size=(0.5 * self.object_size).tolist(),
-                rgba=[0.8, 0.5, 0.2, 1],
+                rgba=[0.93, 0.86, 0.55, 1],
             )
             # object sites at the keyframe's grasp frames (object axes parallel to {W})
             for i, (x, y, _, yaw) in enumerate(self.base_poses):
