@@ -45,6 +45,7 @@ from coop_envs.controllers.walking import (
     WalkingOutput,
 )
 from coop_envs.cooperation import InternalWrenchBasis, team_basis
+from coop_envs.cooperation.path import StraightPath
 from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.spatial import GRAVITY, so3_exp
@@ -309,17 +310,18 @@ class CarryController:
         self._feet_mid: list[np.ndarray | None] = [None] * n
         self._step_error_prev = np.zeros((n, 3))
         self._time = 0.0
+        self.path = StraightPath(speed=cfg.speed, start_time=cfg.start_time)
 
     # ------------------------------------------------------------------ references
     def object_reference(self, t: float) -> np.ndarray:
-        """r_O^des(t) [m]: the straight path along +x."""
-        travel = self.config.speed * max(0.0, t - self.config.start_time)
-        return self.object_position0 + np.array([travel, 0.0, 0.0])
+        """r_O^des(t) [m]: the straight path along +x (:attr:`path`)."""
+        offset = self.path.pose(t)
+        return self.object_position0 + np.array([offset[0], offset[1], 0.0])
 
     def object_velocity(self, t: float) -> np.ndarray:
         """ṙ_O^des(t) [m/s]."""
-        moving = t >= self.config.start_time
-        return np.array([self.config.speed if moving else 0.0, 0.0, 0.0])
+        velocity = self.path.velocity(t)
+        return np.array([velocity[0], velocity[1], 0.0])
 
     def _path_velocity(self, i: int, reference_pose: np.ndarray, t_next: float) -> tuple:
         """Forward speed and yaw rate of robot i in the "path" footstep mode."""
