@@ -10,6 +10,7 @@ from coop_envs.carry_v0 import parallel_env
 from coop_envs.controllers.carry import TeamResidual
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.core import CarryCore
+from coop_envs.robot.model import HumanoidModel
 
 DURATION = 0.5  # [s], 100 control periods; the push (t in [1/3, 2/3] of it) falls inside
 
@@ -134,3 +135,8 @@ def test_every_periodic_law_runs_at_the_control_period():
     the walking controllers do; a changed control_period must reach all three."""
     cfg = CarryCore(EnvConfig(control_period=0.004, controller="leader_follower")).carry_config
     assert cfg.walking.period == cfg.impedance.period == cfg.damping.period == 0.004
+
+
+def test_a_shared_humanoid_model_must_be_the_configured_robot():
+    with pytest.raises(EnvConfigError, match="configuration's robot is 'hrp2_like'"):
+        CarryCore(EnvConfig(), humanoid=HumanoidModel("hoap2_like"))

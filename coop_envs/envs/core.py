@@ -27,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from pathlib import Path
 from typing import NamedTuple
 
 import mujoco
@@ -157,7 +158,14 @@ class CarryCore:
         self.own_pair = np.array(
             [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(self.n)]
         )
-        self.humanoid = HumanoidModel(config.robot) if humanoid is None else humanoid
+        if humanoid is None:
+            humanoid = HumanoidModel(config.robot)
+        elif Path(humanoid.path).name != Path(HumanoidModel.resolve(config.robot)).name:
+            raise EnvConfigError(
+                f"humanoid was loaded from {humanoid.path}, but the configuration's robot is "
+                f"{config.robot!r}: share a HumanoidModel(config.robot)"
+            )
+        self.humanoid = humanoid
         try:  # compiled once; each reset changes only what the seed draws
             self._scene = Scene(config.scene_config)
         except ConfigError as error:

@@ -132,6 +132,7 @@ class CoopCarryVectorEnv(VectorEnv):
         self._action_shape = (B, ACTION_SIZE * n)
         self._obs_width = self.single_observation_space.shape[0]
         self._ended = np.ones(B, dtype=bool)  # no episode running before the first reset
+        self._last_obs = np.zeros((B, self._obs_width), dtype=np.float32)
 
     # ------------------------------------------------------------------ reset
     def reset(self, *, seed=None, options: dict | None = None):

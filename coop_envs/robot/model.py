@@ -74,8 +74,13 @@ class HumanoidModel:
         q_half_sitting: Pinocchio configuration (35,) of the file's ``half_sitting`` keyframe.
     """
 
+    @staticmethod
+    def resolve(model: str | Path) -> Path:
+        """The MJCF file that ``HumanoidModel(model)`` loads."""
+        return Path(model) if Path(model).suffix == ".xml" else asset_path(str(model))
+
     def __init__(self, model: str | Path = "hrp2_like") -> None:
-        path = Path(model) if Path(model).suffix == ".xml" else asset_path(str(model))
+        path = self.resolve(model)
         self.path = path
         self.mj_model = mujoco.MjModel.from_xml_path(str(path))
         # The file's <freejoint> becomes Pinocchio's free flyer, named "root" as in MuJoCo.
