@@ -217,7 +217,10 @@ def robot_colour(index: int) -> list[float]:
 
 
 def _add_looks(spec: mujoco.MjSpec) -> None:
-    """A gradient sky and a checkered floor (visual only: no effect on the physics)."""
+    """A gradient sky, a checkered floor and an offscreen framebuffer of up to 1920 × 1080
+    pixels for ``render_width``/``render_height`` (visual only: no effect on the physics)."""
+    spec.visual.global_.offwidth = 1920
+    spec.visual.global_.offheight = 1080
     spec.add_texture(
         name="sky",
         type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
