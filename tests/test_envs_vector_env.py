@@ -103,6 +103,7 @@ def test_disabled_autoreset_needs_a_reset_mask():
     envs.close()
 
 
+@pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")
 def test_bad_arguments_are_refused_with_what_is_valid():
     with pytest.raises(EnvConfigError, match="num_envs must be an integer ≥ 1, got 0"):
         CoopCarryVectorEnv(0)

@@ -248,4 +248,6 @@ class CoopCarryVectorEnv(VectorEnv):
         return np.stack([self.batch.state(b) for b in range(self.num_envs)])
 
     def close_extras(self, **kwargs: Any) -> None:
-        self.batch.close()
+        batch = getattr(self, "batch", None)  # None when __init__ refused its arguments
+        if batch is not None:
+            batch.close()
