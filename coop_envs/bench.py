@@ -156,10 +156,8 @@ def benchmark(
         "observation": totals["observation"],
         "reward": totals["reward"],
     }
-    components["other"] = (
-        cpu - sum(components.values()) if threads > 1 else wall - sum(components.values())
-    )
     basis = cpu if threads > 1 else wall  # with threads the components add up to CPU time
+    components["other"] = basis - sum(components.values())
     return {
         "robots": n_robots,
         "teams": teams,

@@ -38,7 +38,6 @@ from stable_baselines3.common.vec_env import VecEnv
 from coop_envs.envs.batch import CarryBatch, unit_actions
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.observations import observation_bounds
-from coop_envs.envs.rewards import TERMS
 
 __all__ = [
     "AgentSetError",
@@ -120,9 +119,8 @@ class TeamSlots:
         teams: B ≥ 1.
         threads: threads that advance the teams' physics (``CarryBatch``).
 
-    Each slot's info holds what ``carry_v0`` gives its agent: ``reward_<term>``,
-    ``termination_reason``, ``time``, ``zmp_margin`` (None without a valid ZMP) and
-    ``internal_force_error``.
+    Each slot's info holds what ``carry_v0`` gives its agent
+    (:meth:`~coop_envs.envs.batch.BatchStep.agent_info`).
     """
 
     def __init__(self, env_kwargs: dict, teams: int, threads: int = 1) -> None:
@@ -155,16 +153,7 @@ class TeamSlots:
         reward = out.rewards.reshape(-1).astype(np.float32)
         ended = out.terminated | out.truncated
         done = np.repeat(ended, n)
-        infos = []
-        for b in range(B):
-            for i in range(n):
-                margin = float(out.zmp_margins[b, i])
-                info = {f"reward_{k}": float(out.terms[k][b, i]) for k in TERMS}
-                info["termination_reason"] = out.reasons[b]
-                info["time"] = float(out.times[b])
-                info["zmp_margin"] = margin if np.isfinite(margin) else None
-                info["internal_force_error"] = float(out.internal_force_error[b, i])
-                infos.append(info)
+        infos = [out.agent_info(b, i) for b in range(B) for i in range(n)]
         restarted = np.flatnonzero(ended).tolist()
         if restarted:
             fresh = self.batch.reset(restarted)

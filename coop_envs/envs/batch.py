@@ -122,6 +122,18 @@ class BatchStep(NamedTuple):
     zmp_margins: np.ndarray  # (k, n) [m] at the step's last period, NaN without a valid ZMP
     internal_force_error: np.ndarray  # (k, n) [N] ‖f^I − f^I,des‖ of each robot's own arm pair
 
+    def agent_info(self, q: int, i: int) -> dict:
+        """The info of robot ``i`` of row ``q``, as ``carry_v0`` gives it to its agent:
+        ``reward_<term>``, ``termination_reason``, ``time``, ``zmp_margin`` (None without a
+        valid ZMP) and ``internal_force_error``."""
+        info = {f"reward_{k}": float(self.terms[k][q, i]) for k in TERMS}
+        info["termination_reason"] = self.reasons[q]
+        info["time"] = float(self.times[q])
+        margin = float(self.zmp_margins[q, i])
+        info["zmp_margin"] = margin if math.isfinite(margin) else None
+        info["internal_force_error"] = float(self.internal_force_error[q, i])
+        return info
+
 
 class CarryBatch:
     """B carrying teams of one configuration (module docstring).

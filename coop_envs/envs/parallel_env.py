@@ -3,7 +3,6 @@ CarryCore` (multiwalker style: the core knows nothing of PettingZoo)."""
 
 from __future__ import annotations
 
-import math
 from typing import ClassVar
 
 import numpy as np
@@ -15,7 +14,6 @@ from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore
 from coop_envs.envs.observations import observation_bounds, observation_structure
 from coop_envs.envs.rendering import Renderer
-from coop_envs.envs.rewards import TERMS
 
 __all__ = ["ACTION_STRUCTURE", "CarryParallelEnv", "InvalidActionError"]
 
@@ -201,7 +199,6 @@ class CarryParallelEnv(ParallelEnv):
         if not self.agents:
             raise RuntimeError("step() called after the episode ended; call reset() first")
         out = self.batch.step(self._check_actions(actions)[None])
-        reason = out.reasons[0]
         terminated = bool(out.terminated[0])
         truncated = bool(out.truncated[0])
         obs, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
@@ -211,13 +208,7 @@ class CarryParallelEnv(ParallelEnv):
             rewards[agent] = float(out.rewards[0, i])
             terminations[agent] = terminated
             truncations[agent] = truncated
-            info = {f"reward_{k}": float(out.terms[k][0, i]) for k in TERMS}
-            info["termination_reason"] = reason
-            info["time"] = float(out.times[0])
-            margin = float(out.zmp_margins[0, i])
-            info["zmp_margin"] = margin if math.isfinite(margin) else None
-            info["internal_force_error"] = float(out.internal_force_error[0, i])
-            infos[agent] = info
+            infos[agent] = out.agent_info(0, i)
         if terminated or truncated:
             self.agents = []
         if self.render_mode == "human":
