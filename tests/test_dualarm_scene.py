@@ -52,3 +52,27 @@ def test_mass_matrix_and_bias_match_the_controller_model(scene):
 def test_bad_config_is_refused():
     with pytest.raises(ShakeSceneError, match="palm_friction must be a positive finite number"):
         ShakeSceneConfig(palm_friction=0.0)
+
+
+def test_palm_contacts_use_the_palm_contact_parameters():
+    """MuJoCo mixes the solref/solimp of two geoms of equal priority (solmix): the palm–box
+    contacts once ran at solref (0.012, 1), the mean of the palm's and the box's default, not the
+    documented palm values, and the softer contact let the box creep ~3.5 mm per shake phase."""
+    from coop_envs.dualarm.episode import EpisodeConfig, ShakeEpisode
+
+    episode = ShakeEpisode(EpisodeConfig(seed=None, squeeze=10.0))
+    for _ in range(25):  # 50 ms of squeezing: the plates press on the faces
+        episode.period()
+    config, scene, data = episode.config.scene, episode.scene, episode.data
+    palm_contacts = [
+        data.contact[i]
+        for i in range(data.ncon)
+        if scene.object_geom in (data.contact[i].geom1, data.contact[i].geom2)
+        and set(scene.palm_geoms) & {data.contact[i].geom1, data.contact[i].geom2}
+    ]
+    assert len(palm_contacts) >= 8  # the plate's corners on each side
+    for contact in palm_contacts:
+        assert np.allclose(contact.solref, config.palm_solref)
+        assert np.allclose(contact.solimp, config.palm_solimp)
+        assert contact.dim == 3
+        assert contact.friction[0] == pytest.approx(config.palm_friction)

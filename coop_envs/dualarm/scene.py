@@ -18,11 +18,16 @@ Composition (MjSpec, docs/design.md "Layers"):
   faces (keyframe ``grasp``). The controller squeezes and lifts it; :meth:`ShakeScene.
   lower_support` then drops the column 0.3 m away. The column collides with the box only.
 
-Contact parameters (chosen; docs/dualarm.md "Contact"): palm–box ``condim`` 3 with elliptic
-cones, friction μ = 0.5 (rubber on cardboard), ``solref`` (0.004, 1) as the floor,
-``solimp`` (0.95, 0.99, 0.001, 0.5, 2), ``impratio`` 10 and 5 noslip iterations. Box–palm
-collisions are box–box, which MuJoCo resolves with up to 8 contact points, so a flat plate
-transmits moments about all three axes through the spread of its points.
+Contact parameters (chosen; docs/dualarm.md "Scene and contact"): palm–box ``condim`` 3 with
+elliptic cones, friction μ = 0.5 (rubber on cardboard), ``solref`` (0.002, 1) (the stiffest
+time constant MuJoCo advises at a 1 ms step, 2 × timestep), ``solimp``
+(0.95, 0.99, 0.001, 0.5, 2), ``impratio`` 10 and 5 noslip iterations. The palm geoms have
+``priority`` 1, so a palm–box contact takes exactly the palm's parameters: with equal
+priorities MuJoCo averages the two geoms' solref/solimp (``solmix``), and the contact ran at
+(0.012, 1), the mean with the box's default (0.02, 1). The box's creep between the palms under
+the shake grows with the contact time constant (docs/dualarm.md "Slip: cause and fix").
+Box–palm collisions are box–box, which MuJoCo resolves with up to 8 contact points, so a flat
+plate transmits moments about all three axes through the spread of its points.
 """
 
 from __future__ import annotations
@@ -83,7 +88,7 @@ class ShakeSceneConfig:
     object_offset: tuple[float, float, float] = (0.12, 0.0, 0.064)
     palm_half_size: float = 0.025
     palm_friction: float = 0.5
-    palm_solref: tuple[float, float] = (0.004, 1.0)
+    palm_solref: tuple[float, float] = (0.002, 1.0)
     palm_solimp: tuple[float, ...] = (0.95, 0.99, 0.001, 0.5, 2.0)
     mass_scale: float = 1.0
     friction_scale: float = 1.0
@@ -172,6 +177,8 @@ class ShakeScene:
                 contype=1,
                 conaffinity=1,
                 condim=3,
+                # priority: the palm–box contact uses these parameters, not a solmix average
+                priority=1,
                 friction=[cfg.palm_friction * cfg.friction_scale, 0.005, 0.0001],
                 solref=list(cfg.palm_solref),
                 solimp=list(cfg.palm_solimp),
