@@ -5,6 +5,12 @@ seeds: ``python -m training.evaluate``.
 
     python -m training.evaluate --model runs/NAME/model.zip --episodes 10 --seed S --json PATH
         [--plot DIR] [--video PATH] [--table PATH] [--max-cycles N]
+    python -m training.evaluate --model runs/NAME ...
+
+``--model`` is a run directory of either backend of :mod:`training.train` (its final model:
+SB3's ``model.zip``, RLlib's ``model/``), an SB3 ``.zip`` (a checkpoint or ``best_model.zip``)
+or an RLlib checkpoint directory (``best_model/``, ``checkpoints/rllib_N_steps``); the RLlib
+ones need ray installed (not running).
 
 ``--plot`` writes the internal wrench, ZMP and object path of the first seed, the summary as
 bars and, when the run's ``evaluations.json`` lies beside the model, the learning curve
@@ -43,6 +49,7 @@ from training.paths import normalizer_path
 __all__ = [
     "POLICIES",
     "compare_policies",
+    "load_policy",
     "load_run",
     "main",
     "plot_learning_curve",
@@ -135,15 +142,7 @@ def load_run(model_path: str | Path):
     model_path = Path(model_path)
     if not model_path.is_file():
         raise FileNotFoundError(f"no model at {model_path}; pass the model.zip that training wrote")
-    config_path = model_path.parent / "config.yaml"
-    if not config_path.is_file() and model_path.parent.name == "checkpoints":
-        config_path = model_path.parent.parent / "config.yaml"  # a checkpoint of a run
-    if not config_path.is_file():
-        raise FileNotFoundError(
-            f"no config.yaml beside {model_path}; evaluate needs the resolved training "
-            "configuration that python -m training.train writes next to the model"
-        )
-    config = yaml.safe_load(config_path.read_text())
+    config = _run_config(model_path)
     normalizer = None
     stats = normalizer_path(model_path)
     if stats.is_file():
@@ -157,6 +156,52 @@ def load_run(model_path: str | Path):
             "copy it along with the model"
         )
     return PPO.load(model_path, device="cpu"), config, normalizer
+
+
+def _run_config(model_path: Path) -> dict:
+    """``config.yaml`` beside a saved model, or beside ``checkpoints/`` for a checkpoint."""
+    config_path = model_path.parent / "config.yaml"
+    if not config_path.is_file() and model_path.parent.name == "checkpoints":
+        config_path = model_path.parent.parent / "config.yaml"
+    if not config_path.is_file():
+        raise FileNotFoundError(
+            f"no config.yaml beside {model_path}; evaluate needs the resolved training "
+            "configuration that python -m training.train writes next to the model"
+        )
+    return yaml.safe_load(config_path.read_text())
+
+
+def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], dict]:
+    """The deterministic policy ((n_agents, obs) → (n_agents, 21)) saved at ``path`` and its
+    run's resolved configuration; ``path`` as ``--model`` takes it (module docstring)."""
+    path = Path(path)
+    if path.is_dir():
+        if (path / "model.zip").is_file():
+            path = path / "model.zip"
+        elif (path / "model").is_dir():
+            path = path / "model"
+    if path.is_file():
+        model, config, normalizer = load_run(path)
+        return policy_function(model, normalizer), config
+    if not path.is_dir():
+        raise FileNotFoundError(
+            f"no model at {path}; pass a run directory of python -m training.train, its "
+            "model.zip, or an RLlib checkpoint directory"
+        )
+    if not (path / "coop_manifest.json").is_file():
+        raise FileNotFoundError(
+            f"{path} holds neither model.zip (SB3) nor model/ (RLlib) nor an RLlib checkpoint "
+            "(coop_manifest.json) of python -m training.train"
+        )
+    try:
+        from training.rllib_backend import RllibPolicy
+    except ImportError as error:
+        raise FileNotFoundError(
+            f"{path} is an RLlib checkpoint, which needs ray: pip install 'coop-envs[rllib]'"
+        ) from error
+    config = _run_config(path)
+    agents = [f"humanoid_{i}" for i in range(int(config["env_kwargs"]["n_robots"]))]
+    return RllibPolicy.from_checkpoint(path, agents), config
 
 
 def policy_function(model, normalizer=None) -> Callable[[np.ndarray], np.ndarray]:
@@ -180,9 +225,12 @@ def compare_policies(
     record_first: bool = False,
     normalizer=None,
 ) -> dict:
-    """The policy and the zero residual on the same seeds: per-run results and a summary."""
+    """The policy and the zero residual on the same seeds: per-run results and a summary.
+
+    ``model`` is an SB3 model (with its ``normalizer``) or a policy function of
+    :func:`load_policy`."""
     seeds = list(seeds)
-    act = policy_function(model, normalizer)
+    act = policy_function(model, normalizer) if hasattr(model, "predict") else model
     runs = {name: [] for name in POLICIES}
     for k, seed in enumerate(seeds):
         record = record_first and k == 0
@@ -283,7 +331,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m training.evaluate", description=__doc__.split("\n\n")[0]
     )
-    parser.add_argument("--model", required=True, help="model.zip written by training.train")
+    parser.add_argument(
+        "--model", required=True, help="run directory, model.zip or RLlib checkpoint directory"
+    )
     parser.add_argument("--episodes", type=int, default=10)
     parser.add_argument("--seed", type=int, default=1000, help="first held-out seed")
     parser.add_argument("--json", required=True, metavar="PATH")
@@ -295,33 +345,28 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes must be ≥ 1, got {args.episodes}")
-    model, config, normalizer = load_run(args.model)
+    try:
+        act, config = load_policy(args.model)
+    except FileNotFoundError as error:
+        parser.error(str(error))
     env_kwargs = dict(config["env_kwargs"])
     if args.max_cycles is not None:
         env_kwargs["max_cycles"] = args.max_cycles
     seeds = range(args.seed, args.seed + args.episodes)
     comparison = compare_policies(
-        model,
-        env_kwargs,
-        seeds,
-        args.spike_threshold,
-        record_first=bool(args.plot),
-        normalizer=normalizer,
+        act, env_kwargs, seeds, args.spike_threshold, record_first=bool(args.plot)
     )
     if args.plot:
         plot(comparison, args.plot)
-        history = Path(args.model).parent / "evaluations.json"
+        model = Path(args.model)
+        history = (model if model.is_dir() and model.name != "model" else model.parent) / (
+            "evaluations.json"
+        )
         evaluations = json.loads(history.read_text()) if history.is_file() else []
         if evaluations:
             plot_learning_curve(evaluations, Path(args.plot) / "learning.png")
     if args.video:
-        run_episode(
-            env_kwargs,
-            seeds[0],
-            policy_function(model, normalizer),
-            args.spike_threshold,
-            video=args.video,
-        )
+        run_episode(env_kwargs, seeds[0], act, args.spike_threshold, video=args.video)
     Path(args.json).write_text(json.dumps(without_series(comparison), indent=2, default=to_json))
     table = markdown_table(comparison)
     print(table)

@@ -8,6 +8,12 @@
         [--device auto|cpu|cuda]
         [--set ppo.n_steps=64 --set env_kwargs.max_cycles=200 ...] [--no-progress-bar]
     python -m training.train --resume runs/NAME [--timesteps N]
+    python -m training.train --backend rllib ... [--num-env-runners K] [--ray-address ADDR]
+        [--policies shared|per_agent]
+
+``--backend sb3`` (the default) is Stable-Baselines3, described here; ``--backend rllib`` is
+Ray RLlib's PPO (new API stack) on the same YAML entry, run directory layout and evaluations
+(:mod:`training.rllib_backend`).
 
 The humanoids are the slots of one SB3 VecEnv (:func:`~training.vec_env.carry_vec_env`:
 ``n_envs`` subprocesses, each stepping a batch of ``num_envs`` teams together
@@ -70,9 +76,11 @@ from training.evaluate import policy_function, run_episode
 from training.paths import normalizer_path
 
 __all__ = [
+    "BACKENDS",
     "ENV_IDS",
     "TrainArgs",
     "TrainConfigError",
+    "evaluation_row",
     "load_config",
     "main",
     "resume_args",
@@ -92,7 +100,9 @@ _SECTIONS = {
     "normalize",
     "zero_init_action",
     "ppo",
+    "rllib",
 }
+BACKENDS = ("sb3", "rllib")
 _NORMALIZE_KEYS = {"obs", "reward", "clip_obs", "clip_reward"}
 
 
@@ -131,6 +141,16 @@ class TrainArgs:
     resume: bool = False
     """Go on from the newest checkpoint in ``out`` with the run's ``config.yaml`` (see
     :func:`resume_args`), instead of starting anew."""
+    backend: str = "sb3"
+    """``"sb3"`` (Stable-Baselines3) or ``"rllib"`` (Ray RLlib, :mod:`training.rllib_backend`)."""
+    policies: str | None = None
+    """RLlib: ``"shared"`` (one module for every agent) or ``"per_agent"``; None: the file's
+    ``rllib.policies``."""
+    num_env_runners: int | None = None
+    """RLlib: env runners (Ray actors; 0 samples in this process); None: the file's
+    ``rllib.num_env_runners``."""
+    ray_address: str | None = None
+    """RLlib: the address of a running Ray cluster to join; None starts Ray locally."""
 
     def __post_init__(self) -> None:
         if self.env not in ENV_IDS:
@@ -145,6 +165,24 @@ class TrainArgs:
                 raise TrainConfigError(f"{name} must be an integer ≥ 1, got {value!r}")
         if self.device not in ("auto", "cpu", "cuda"):
             raise TrainConfigError(f"device must be 'auto', 'cpu' or 'cuda', got {self.device!r}")
+        if self.backend not in BACKENDS:
+            raise TrainConfigError(f"backend must be one of {list(BACKENDS)}, got {self.backend!r}")
+        rllib_only = {
+            "policies": self.policies,
+            "num_env_runners": self.num_env_runners,
+            "ray_address": self.ray_address,
+        }
+        if self.backend == "sb3":
+            given = [k for k, v in rllib_only.items() if v is not None]
+            if given:
+                raise TrainConfigError(
+                    f"{given} apply to the rllib backend only; add backend rllib"
+                )
+        elif self.n_envs is not None:
+            raise TrainConfigError(
+                "n_envs (SB3's environment processes) does not apply to the rllib backend; "
+                "use num_env_runners"
+            )
 
 
 def _apply_override(entry: dict, override: str) -> None:
@@ -245,6 +283,28 @@ def _save(model, path: Path) -> None:
         normalizer.save(str(normalizer_path(path)))
 
 
+def evaluation_row(env_kwargs: dict, seeds, act, timesteps: int) -> dict:
+    """One periodic evaluation: the deterministic policy ``act`` ((n_agents, obs) →
+    (n_agents, 21)) on ``seeds``, summarised as a row of ``evaluations.json``."""
+    runs = [run_episode(env_kwargs, seed, act) for seed in seeds]
+    team = [r["internal"]["team"] for r in runs if "team" in r["internal"]]
+    margins = [
+        m["zmp_margin_min_m"]
+        for r in runs
+        for m in r["robots_metrics"]
+        if m["zmp_margin_min_m"] is not None
+    ]
+    return {
+        "timesteps": int(timesteps),
+        "return_mean": float(np.mean([r["return_mean"] for r in runs])),
+        "falls": int(sum(r["fell"] for r in runs)),
+        "internal_force_peak_N": float(np.mean([t["peak_N"] for t in team])) if team else None,
+        "spikes": float(np.mean([t["spikes"] for t in team])) if team else None,
+        "zmp_margin_min_m": min(margins) if margins else None,
+        "object_position_error_max_m": max((r["object_position_error_max_m"] or 0.0) for r in runs),
+    }
+
+
 def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -333,27 +393,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
         def evaluate(self) -> None:
             t0 = time.perf_counter()
             act = policy_function(self.model, self.model.get_vec_normalize_env())
-            runs = [run_episode(env_kwargs, seed, act) for seed in self.seeds]
-            team = [r["internal"]["team"] for r in runs if "team" in r["internal"]]
-            margins = [
-                m["zmp_margin_min_m"]
-                for r in runs
-                for m in r["robots_metrics"]
-                if m["zmp_margin_min_m"] is not None
-            ]
-            row = {
-                "timesteps": int(self.num_timesteps),
-                "return_mean": float(np.mean([r["return_mean"] for r in runs])),
-                "falls": int(sum(r["fell"] for r in runs)),
-                "internal_force_peak_N": float(np.mean([t["peak_N"] for t in team]))
-                if team
-                else None,
-                "spikes": float(np.mean([t["spikes"] for t in team])) if team else None,
-                "zmp_margin_min_m": min(margins) if margins else None,
-                "object_position_error_max_m": max(
-                    (r["object_position_error_max_m"] or 0.0) for r in runs
-                ),
-            }
+            row = evaluation_row(env_kwargs, self.seeds, act, self.num_timesteps)
             for key, value in row.items():
                 if key != "timesteps" and value is not None:
                     self.logger.record(f"eval/{key}", value)
@@ -395,6 +435,8 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
 
 def train(args: TrainArgs) -> dict:
     """Run one training; returns the summary written to ``out/summary.json``."""
+    if args.backend == "rllib":
+        return _train_rllib(args)
     import stable_baselines3
     import torch
     from stable_baselines3 import PPO
@@ -430,7 +472,7 @@ def train(args: TrainArgs) -> dict:
     ppo = _ppo_kwargs(entry["ppo"])
     out.mkdir(parents=True, exist_ok=True)
     resolved = {
-        "args": {**asdict(args), "overrides": list(args.overrides)},
+        "args": _saved_args(args),
         "env_id": args.env,
         "n_envs": n_envs,
         "num_envs": num_envs,
@@ -529,6 +571,83 @@ def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, sizes, de
     return summary
 
 
+def _saved_args(args: TrainArgs) -> dict:
+    saved = {**asdict(args), "overrides": list(args.overrides)}
+    saved.pop("ray_address")  # where the cluster was, not part of the run
+    return saved
+
+
+def _train_rllib(args: TrainArgs) -> dict:
+    """The RLlib backend: configuration and run directory as for SB3, training by
+    :func:`training.rllib_backend.train_rllib`."""
+    try:
+        import ray
+        import torch
+    except ImportError as error:
+        raise TrainConfigError(
+            f"the rllib backend needs {error.name!r}, which is not installed; install the "
+            "rllib extra: pip install 'coop-envs[rllib,train]'"
+        ) from error
+    from training import rllib_backend
+
+    out = Path(args.out)
+    checkpoint = None
+    if args.resume:
+        saved = _saved_config(out)
+        entry = {k: saved[k] for k in _RESUMED_SECTIONS}
+        entry["rllib"] = saved.get("rllib")
+        num_envs = int(saved.get("num_envs", 1))
+        env_kwargs = dict(saved["env_kwargs"])
+        checkpoint = rllib_backend.latest_rllib_checkpoint(out / "checkpoints")
+        if checkpoint is None:
+            raise TrainConfigError(
+                f"--resume {out}: no checkpoint in {out / 'checkpoints'} (rllib_N_steps "
+                "directories); start the run anew instead"
+            )
+        section = rllib_backend.rllib_section(entry, None, None)
+    else:
+        entry = load_config(args.config, args.env, args.overrides)
+        num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
+        env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
+        section = rllib_backend.rllib_section(entry, args.policies, args.num_env_runners)
+    try:
+        parallel_env(**env_kwargs)
+    except EnvConfigError as error:
+        raise TrainConfigError(f"env_kwargs: {error}") from error
+    device = _device(args.device)
+    resolved = {
+        "args": _saved_args(args),
+        "backend": "rllib",
+        "env_id": args.env,
+        "n_envs": None,
+        "num_envs": num_envs,
+        "device": device,
+        "env_kwargs": env_kwargs,
+        **{k: entry[k] for k in ("checkpoint_every", "eval_every", "eval_episodes", "eval_seed")},
+        "normalize": entry["normalize"],
+        "zero_init_action": bool(entry["zero_init_action"]),
+        "ppo": entry["ppo"],
+        "rllib": section,
+        "versions": {
+            "python": platform.python_version(),
+            "ray": ray.__version__,
+            "torch": str(torch.__version__),
+            "numpy": np.__version__,
+        },
+    }
+    # invalid ppo or rllib entries fail here, before Ray starts
+    rllib_backend.ppo_config(entry, env_kwargs, section, args.seed, num_envs, device)
+    out.mkdir(parents=True, exist_ok=True)
+    if not args.resume:
+        (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
+    seeds = [entry["eval_seed"] + k for k in range(int(entry["eval_episodes"]))]
+
+    def evaluate(act, timesteps: int) -> dict:
+        return evaluation_row(env_kwargs, seeds, act, timesteps)
+
+    return rllib_backend.train_rllib(args, entry, env_kwargs, out, resolved, checkpoint, evaluate)
+
+
 _RESUMED_SECTIONS = (
     "checkpoint_every",
     "eval_every",
@@ -562,6 +681,9 @@ def resume_args(out: str | Path, timesteps: int | None = None, **changes) -> Tra
     fields = {k: saved[k] for k in ("env", "robots", "timesteps", "seed", "config", "n_envs")}
     fields["num_envs"] = saved.get("num_envs")
     fields["overrides"] = tuple(saved.get("overrides", ()))
+    for name in ("backend", "policies", "num_env_runners"):  # absent before the rllib backend
+        if name in saved:
+            fields[name] = saved[name]
     if timesteps is not None:
         fields["timesteps"] = timesteps
     return TrainArgs(**{**fields, **changes, "out": str(out), "resume": True})
@@ -589,11 +711,22 @@ def main(argv: list[str] | None = None) -> int:
         "--set", action="append", default=[], metavar="SECTION.KEY=VALUE", dest="overrides"
     )
     parser.add_argument("--no-progress-bar", action="store_true")
+    parser.add_argument(
+        "--backend", choices=BACKENDS, help="sb3 (default) or rllib; --resume takes the run's"
+    )
+    rllib = parser.add_argument_group("rllib backend")
+    rllib.add_argument("--policies", choices=("shared", "per_agent"), help="default: the file's")
+    rllib.add_argument("--num-env-runners", type=int, help="env runners (Ray actors)")
+    rllib.add_argument("--ray-address", help="join this Ray cluster (default: start Ray here)")
     args = parser.parse_args(argv)
     if args.resume is None and (args.timesteps is None or args.out is None):
         parser.error("--timesteps and --out are required (or --resume RUN)")
     if args.resume is not None and args.out is not None:
         parser.error("--resume RUN writes into RUN; leave --out out")
+    if args.resume is not None:
+        given = [f for f in ("backend", "policies", "num_env_runners") if getattr(args, f)]
+        if given:
+            parser.error(f"--resume takes {given} from the run's config.yaml; leave them out")
     try:
         if args.resume is not None:
             summary = train(
@@ -602,6 +735,7 @@ def main(argv: list[str] | None = None) -> int:
                     args.timesteps,
                     device=args.device,
                     progress_bar=not args.no_progress_bar,
+                    **({"ray_address": args.ray_address} if args.ray_address else {}),
                 )
             )
         else:
@@ -618,6 +752,10 @@ def main(argv: list[str] | None = None) -> int:
                     num_envs=args.num_envs,
                     device=args.device,
                     progress_bar=not args.no_progress_bar,
+                    backend=args.backend or "sb3",
+                    policies=args.policies,
+                    num_env_runners=args.num_env_runners,
+                    ray_address=args.ray_address,
                 )
             )
     except (TrainConfigError, CheckpointError) as error:

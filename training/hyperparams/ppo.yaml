@@ -10,6 +10,10 @@
 # normalize: SB3 VecNormalize of observations and returns (statistics saved beside the model).
 # zero_init_action: the action head starts at zero, so the policy starts as the analytic
 #   controller exactly (python -m training.train's docstring says why).
+# rllib: what only the RLlib backend has (--backend rllib; training/rllib_backend.py has the
+#   table of how the sections above map to RLlib). The RLlib backend reads ppo (not target_kl),
+#   num_envs (copies per env runner), normalize.obs/clip_obs (not normalize.reward: RLlib has no
+#   return normaliser), zero_init_action, the eval and checkpoint keys; not n_envs.
 carry_v0:
   n_envs: 2
   num_envs: 1
@@ -56,3 +60,18 @@ carry_v0:
       # noise alone cost 3.5× the analytic controller's spike penalty and 12× its rate penalty
       # (measured on seed 100000), which is what PPO then learned to compensate.
       log_std_init: -3.0
+  rllib:
+    # shared: one module for every humanoid (as SB3's parameter sharing); per_agent: one each
+    policies: shared
+    # env runners, one CPU each (--num-env-runners); 0 samples in the training process
+    num_env_runners: 2
+    # CPUs of a local Ray instance; null: one per env runner, at most the machine's cores
+    num_cpus: null
+    # the returns are not normalised here, so no clip of the squared value error in practice
+    # (RLlib's default 10 assumes returns of order one; at σ = 1 a 10-step episode returned
+    # ≈ −16 per agent)
+    vf_clip_param: 1000.0
+    # SB3's target_kl stops the epochs early; RLlib has only a KL penalty, off as in SB3
+    use_kl_loss: false
+    kl_coeff: 0.2
+    kl_target: 0.01

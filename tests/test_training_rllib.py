@@ -1,0 +1,186 @@
+"""The RLlib backend of training.train: a few PPO iterations on a local Ray instance (2 CPUs),
+the run directory, evaluation of the result, resuming, damaged checkpoints, bad input."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+
+ray = pytest.importorskip("ray")
+pytest.importorskip("ray.rllib")
+
+from coop_envs import cli  # noqa: E402
+from training import evaluate  # noqa: E402
+from training.checkpoints import CheckpointError  # noqa: E402
+from training.evaluate import load_policy  # noqa: E402
+from training.rllib_backend import latest_rllib_checkpoint, verify_checkpoint  # noqa: E402
+from training.train import TrainArgs, TrainConfigError, evaluation_row, main, train  # noqa: E402
+
+TINY = (
+    "ppo.n_steps=20",
+    "ppo.batch_size=20",
+    "ppo.n_epochs=2",
+    "ppo.policy_kwargs.net_arch=[16, 16]",
+    "env_kwargs.max_cycles=10",
+    "eval_every=40",
+    "eval_episodes=1",
+    "checkpoint_every=40",
+)
+"""``--set`` overrides for a run of seconds: 40 agent steps (20 env steps) per iteration."""
+
+
+def _argv(out, timesteps: int, runners: int, *extra: str) -> list[str]:
+    argv = ["--backend", "rllib", "--timesteps", str(timesteps), "--seed", "3", "--out", str(out)]
+    argv += ["--num-env-runners", str(runners), *extra]
+    for override in TINY:
+        argv += ["--set", override]
+    return argv
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    ray.init(num_cpus=2, include_dashboard=False)
+    yield
+    ray.shutdown()
+
+
+@pytest.fixture(scope="module")
+def run(local_ray, tmp_path_factory):
+    out = tmp_path_factory.mktemp("rllib_run")
+    assert main(_argv(out, 80, 1)) == 0
+    return out
+
+
+def _optimiser_steps(checkpoint) -> float:
+    with (checkpoint / "learner_group" / "learner" / "state.pkl").open("rb") as f:
+        state = pickle.load(f)
+    (optimiser,) = state["optimizer"].values()
+    return max(p["step"] for p in optimiser["state"]["state"].values())
+
+
+def test_run_writes_config_model_checkpoints_and_logs(run):
+    for name in ("config.yaml", "summary.json", "evaluations.json"):
+        assert (run / name).is_file(), name
+    for name in ("model", "best_model"):
+        verify_checkpoint(run / name)
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
+        "rllib_40_steps",
+        "rllib_80_steps",
+    ]
+    assert any((run / "tb").rglob("events.out.tfevents.*"))
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["backend"] == "rllib" and summary["policies"] == "shared"
+    assert summary["agent_steps"] == 80 and summary["env_steps"] == 40
+    assert summary["env_steps_per_s"] > 0 and summary["num_env_runners"] == 1
+    evaluations = json.loads((run / "evaluations.json").read_text())
+    assert [e["timesteps"] for e in evaluations] == [0, 40, 80]
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    assert config["backend"] == "rllib" and config["args"]["backend"] == "rllib"
+    assert config["rllib"]["num_env_runners"] == 1 and config["env_kwargs"]["max_cycles"] == 10
+    assert config["ppo"]["learning_rate"] == 1e-4  # from the file, read as for SB3
+
+
+def test_the_starting_policy_is_the_analytic_controller(run):
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    zero = evaluation_row(
+        config["env_kwargs"], [config["eval_seed"]], lambda obs: np.zeros((2, 21)), 0
+    )
+    assert json.loads((run / "evaluations.json").read_text())[0] == zero
+
+
+def test_evaluate_takes_the_run_directory_or_a_checkpoint(run, tmp_path, capsys):
+    path = tmp_path / "eval.json"
+    argv = ["--model", str(run), "--episodes", "1", "--json", str(path), "--max-cycles", "5"]
+    assert evaluate.main(argv) == 0
+    table = capsys.readouterr().out
+    assert "residual" in table and "zero_residual" in table
+    assert set(json.loads(path.read_text())["summary"]) == {"residual", "zero_residual"}
+    act, config = load_policy(run / "checkpoints" / "rllib_40_steps")
+    actions = act(np.zeros((2, 137), dtype=np.float32))
+    assert actions.shape == (2, 21) and np.all(np.abs(actions) <= 1.0)
+    assert config["backend"] == "rllib"
+
+
+def test_a_killed_run_resumes_from_its_last_checkpoint(run, tmp_path):
+    killed = tmp_path / "killed"
+    shutil.copytree(run, killed)
+    # as if killed while writing the checkpoint at 80: the one at 40 is the newest complete one
+    shutil.rmtree(killed / "model")
+    (killed / "summary.json").unlink()
+    (killed / "checkpoints" / "rllib_80_steps").rename(
+        killed / "checkpoints" / ".rllib_80_steps.partial"
+    )
+    evaluations = json.loads((killed / "evaluations.json").read_text())
+    (killed / "evaluations.json").write_text(json.dumps(evaluations[:2]))
+    assert latest_rllib_checkpoint(killed / "checkpoints").name == "rllib_40_steps"
+    assert main(["--resume", str(killed)]) == 0
+    summary = json.loads((killed / "summary.json").read_text())
+    assert summary["resumed_from"] == 40 and summary["agent_steps"] == 80
+    assert [e["timesteps"] for e in summary["evaluations"]] == [0, 40, 80]
+    # the optimiser's state carried over: Adam's step count goes on from the checkpoint's
+    resumed = killed / "checkpoints" / "rllib_80_steps"
+    assert _optimiser_steps(resumed) == _optimiser_steps(run / "checkpoints" / "rllib_80_steps")
+    assert _optimiser_steps(resumed) == 2 * _optimiser_steps(run / "checkpoints" / "rllib_40_steps")
+
+
+def test_damaged_checkpoints_are_refused_with_the_file_named(run, tmp_path):
+    damaged = tmp_path / "damaged"
+    shutil.copytree(run, damaged)
+    checkpoint = damaged / "checkpoints" / "rllib_80_steps"
+    module = checkpoint / "learner_group" / "learner" / "rl_module" / "shared" / "module_state.pkl"
+    module.write_bytes(module.read_bytes()[:100])
+    with pytest.raises(CheckpointError) as error:
+        verify_checkpoint(checkpoint)
+    assert str(error.value).startswith(f"checkpoint file {module} is truncated or damaged")
+    with pytest.raises(CheckpointError, match=str(module)):
+        train(TrainArgs(backend="rllib", out=str(damaged), resume=True, timesteps=120))
+    state = checkpoint / "env_runner" / "state.pkl"
+    module.unlink()
+    with pytest.raises(CheckpointError, match=f"checkpoint file {module} is missing"):
+        verify_checkpoint(checkpoint)
+    shutil.copy(run / "checkpoints" / "rllib_80_steps" / module.relative_to(checkpoint), module)
+    data = bytearray(state.read_bytes())
+    data[-1] ^= 0xFF
+    state.write_bytes(bytes(data))
+    with pytest.raises(CheckpointError, match=f"checkpoint file {state} is damaged"):
+        verify_checkpoint(checkpoint)
+    with pytest.raises(SystemExit):  # the command line prints the message and exits 2
+        main(["--resume", str(damaged)])
+
+
+def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_path):
+    out = tmp_path / "per_agent"
+    assert main(_argv(out, 40, 0, "--policies", "per_agent", "--set", "eval_episodes=0")) == 0
+    modules = out / "model" / "learner_group" / "learner" / "rl_module"
+    assert sorted(p.name for p in modules.iterdir() if p.is_dir()) == ["humanoid_0", "humanoid_1"]
+    act, _ = load_policy(out)
+    assert act.mapping == {"humanoid_0": "humanoid_0", "humanoid_1": "humanoid_1"}
+    assert act(np.zeros((2, 137), dtype=np.float32)).shape == (2, 21)
+
+
+def test_bad_input_is_explained(tmp_path, capsys):
+    with pytest.raises(TrainConfigError, match=r"apply to the rllib backend only"):
+        TrainArgs(policies="shared")
+    with pytest.raises(TrainConfigError, match=r"use num_env_runners"):
+        TrainArgs(backend="rllib", n_envs=2)
+    base = {"backend": "rllib", "out": str(tmp_path / "bad"), "timesteps": 40}
+    cases = {
+        "rllib.workers=2": r"rllib section has unknown keys \['workers'\]",
+        "rllib.policies=each": r"rllib.policies must be one of \['shared', 'per_agent'\]",
+        "ppo.use_sde=true": r"ppo keys \['use_sde'\] have no RLlib counterpart",
+        "ppo.batch_size=100000": r"ppo.batch_size 100000 exceeds the rollout",
+    }
+    for override, message in cases.items():
+        with pytest.raises(TrainConfigError, match=message):
+            train(TrainArgs(**base, overrides=(override,)))
+    with pytest.raises(TrainConfigError, match=r"no config.yaml there"):
+        train(TrainArgs(backend="rllib", out=str(tmp_path), resume=True))
+    # through the coop-envs entry point: the module's own error
+    with pytest.raises(SystemExit):
+        cli.main(["train", "--timesteps", "8", "--out", str(tmp_path), "--policies", "shared"])
+    assert "apply to the rllib backend only" in capsys.readouterr().err
