@@ -4,9 +4,14 @@
 
     python -m baselines.evaluate --robots {2,4} \
         --controller {symmetry,leader_follower,position_only} --speed 0.1 --duration 20 \
+        [--path straight | --path arc --radius R | --path waypoints --waypoints "x,y,ψ;…"] \
         --seed S --json PATH [--plot DIR] [--video PATH]
     python -m baselines.evaluate --compare --robots 2 --seeds 0 1 2 --duration 20 --json PATH
-        [--table PATH]
+        [--path …] [--table PATH]
+
+The object's reference path (:mod:`coop_envs.cooperation.path`): straight along +x (default),
+an arc of radius R [m] (positive turns left), or waypoints ``x,y,ψ`` [m, m, rad] in the initial
+object frame joined smoothly; the JSON records it under ``path``.
 
 The scene is ``SceneConfig(n_robots=N)``: HRP-2-class humanoids facing each other across a box
 (two pairs side by side for four), welded at the grasp frames (firm grasp, §6.1), physics dt
@@ -48,6 +53,7 @@ import numpy as np
 from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_run, plot_zmp_x
 from baselines.video import make_renderer, render_frame, write_video
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
+from coop_envs.cooperation.path import PATH_KINDS, PathError, make_path
 from coop_envs.envs.config import EnvConfig
 from coop_envs.envs.core import CarryCore
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
@@ -75,6 +81,9 @@ def run_carry(
     config: CarryConfig | None = None,
     record: bool = False,
     video: str | None = None,
+    path: str = "straight",
+    radius: float = 3.0,
+    waypoints: tuple | str = (),
 ) -> dict:
     """Run one carrying episode and return its metrics (and, with ``record``, time series).
 
@@ -92,6 +101,9 @@ def run_carry(
         n_robots=n_robots,
         controller=controller,
         speed=speed,
+        path=path,
+        path_radius=radius,
+        waypoints=waypoints,
         push_force=push_force,
         carry_config=config,
     )
@@ -166,6 +178,7 @@ def summary_row(results: list[dict]) -> dict:
             (r["object_position_error_max_m"] or 0.0) for r in results
         ),
         "distance_carried_m_mean": float(np.mean([r["distance_carried_m"] for r in results])),
+        "path_length_carried_m_mean": float(np.mean([r["path_length_carried_m"] for r in results])),
     }
 
 
@@ -193,6 +206,7 @@ def compare(
         "seeds": list(seeds),
         "speed_mps": speed,
         "duration_s": duration,
+        "path": results[0]["path"],
         "summary": {c: summary_row(r) for c, r in runs.items()},
         "runs": runs,
     }
@@ -206,10 +220,11 @@ def markdown_table(comparison: dict) -> str:
 
     lines = [
         f"{comparison['robots']} humanoids, {comparison['speed_mps']} m/s, "
-        f"{comparison['duration_s']} s, seeds {comparison['seeds']}",
+        f"{comparison['duration_s']} s, seeds {comparison['seeds']}, "
+        f"path {_describe_path(comparison.get('path'))}",
         "",
         "| controller | falls | min ZMP margin [mm] | F^I peak [N] mean / max | F^I rms [N] | "
-        "spikes | m^I peak [N·m] | max object error [mm] | carried [m] |",
+        "spikes | m^I peak [N·m] | max object error [mm] | travelled [m] |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, row in comparison["summary"].items():
@@ -219,9 +234,17 @@ def markdown_table(comparison: dict) -> str:
             f"{fmt(row['internal_force_rms_N_mean'])} | {fmt(row['spikes_mean'])} | "
             f"{fmt(row['internal_moment_peak_Nm_mean'])} | "
             f"{fmt(row['object_position_error_max_m'], 1e3)} | "
-            f"{fmt(row['distance_carried_m_mean'], 1.0, 2)} |"
+            f"{fmt(row['path_length_carried_m_mean'], 1.0, 2)} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _describe_path(path: dict | None) -> str:
+    if not path or path.get("kind") == "straight":
+        return "straight"
+    if path["kind"] == "arc":
+        return f"arc R = {path['radius_m']:g} m"
+    return f"waypoints {path['waypoints']}"
 
 
 def to_json(value):
@@ -262,7 +285,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--robots", type=int, choices=(2, 4), default=2)
     parser.add_argument("--controller", choices=CONTROLLERS, default="symmetry")
-    parser.add_argument("--speed", type=float, default=0.1, help="object speed along x [m/s]")
+    parser.add_argument("--speed", type=float, default=0.1, help="object speed on its path [m/s]")
+    parser.add_argument("--path", choices=PATH_KINDS, default="straight", help="object path")
+    parser.add_argument(
+        "--radius", type=float, default=3.0, help="arc radius [m], positive turns left"
+    )
+    parser.add_argument(
+        "--waypoints", default="", help='"x,y,ψ;…" in the initial object frame [m, m, rad]'
+    )
     parser.add_argument("--duration", type=float, default=20.0, help="simulated time [s]")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds of --compare")
@@ -275,7 +305,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plot", metavar="DIR", help="write PNG plots here")
     parser.add_argument("--video", metavar="PATH", help="write an MP4 (offscreen GL)")
     args = parser.parse_args(argv)
-    common = {"push_force": args.push_force, "spike_threshold": args.spike_threshold}
+    common = {
+        "push_force": args.push_force,
+        "spike_threshold": args.spike_threshold,
+        "path": args.path,
+        "radius": args.radius,
+        "waypoints": args.waypoints,
+    }
+    try:
+        make_path(args.path, args.speed, 0.0, args.radius, args.waypoints)
+    except PathError as error:
+        parser.error(str(error))
     if args.compare:
         seeds = args.seeds if args.seeds else [args.seed]
         comparison = compare(

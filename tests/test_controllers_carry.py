@@ -9,6 +9,8 @@ import pytest
 import coop_envs.controllers.carry as carry_module
 from baselines.evaluate import run_carry
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig, carry_basis, feet_from_hands
+from coop_envs.envs.config import EnvConfig
+from coop_envs.envs.core import CarryCore
 from coop_envs.sim import Scene, SceneConfig, SensorReadout
 from coop_envs.sim.scene import OBJECT_BODY
 from coop_envs.spatial import wrenches_to_point
@@ -93,6 +95,37 @@ def test_config_validation_messages():
         CarryConfig(controller="solo")
     with pytest.raises(ValueError, match=r"footsteps must be 'path' or 'planner', got 'hop'"):
         CarryConfig(footsteps="hop")
+    with pytest.raises(ValueError, match=r"path must be one of \['straight', 'arc', 'waypoints'\]"):
+        CarryConfig(path="spiral")
+    with pytest.raises(ValueError, match=r"radius must be a finite number with \|R\| ≥ 0.5 m"):
+        CarryConfig(path="arc", radius=0.1)
+    with pytest.raises(ValueError, match=r"footsteps='path' follows straight paths only"):
+        CarryConfig(path="arc", footsteps="path")
+    with pytest.raises(ValueError, match=r"planner_steps must be an integer ≥ 1, got 0"):
+        CarryConfig(planner_steps=0)
+
+
+def test_references_turn_with_the_path_and_the_planner_previews_them():
+    """On an arc the object's reference rotation turns by the path's heading, and the
+    planner's prediction carries a frame rigidly with the object reference."""
+    core = CarryCore(EnvConfig(n_robots=2, path="arc", path_radius=2.0), duration=1.0)
+    core.reset(np.random.default_rng(0))
+    team = core.team
+    t = 6.0  # 0.4 m along the arc: ψ = 0.2 rad
+    psi = 0.1 * (t - team.config.start_time) / 2.0
+    rotation = team.object_rotation_reference(t)
+    np.testing.assert_allclose(
+        rotation @ team.object_rotation0.T,
+        [[np.cos(psi), -np.sin(psi), 0.0], [np.sin(psi), np.cos(psi), 0.0], [0.0, 0.0, 1.0]],
+        atol=1e-12,
+    )
+    obj = team.object_reference(t)
+    frame = np.array([obj[0] - 0.6 * np.cos(psi), obj[1] - 0.6 * np.sin(psi), psi])  # behind
+    ahead = team.reference_ahead(frame, t)
+    later = team.object_reference(t + 3.0)
+    psi_later = psi + 0.1 * 3.0 / 2.0
+    expected = [later[0] - 0.6 * np.cos(psi_later), later[1] - 0.6 * np.sin(psi_later), psi_later]
+    np.testing.assert_allclose(ahead(3.0), expected, atol=1e-12)
 
 
 def test_feet_from_hands_wraps_the_heading_of_a_robot_facing_minus_x():

@@ -201,3 +201,19 @@ def test_random_online_changes_keep_the_window_and_continuity():
         np.testing.assert_array_equal(sample.zmp_window[:-1], previous_window[1:])
         previous_window = sample.zmp_window.copy()
         assert np.all(np.isfinite(sample.com_position))
+
+
+def test_time_to_new_swing_counts_the_committed_part_and_the_start_delay():
+    config = GaitConfig()
+    gait = WalkingPatternGenerator(FEET, config)
+    gait.step()
+    standing = config.start_delay + config.start_double_support
+    assert gait.time_to_new_swing(0.1) == pytest.approx(standing)
+    gait.set_footsteps([Footstep(Foot.LEFT, 0.1, 0.105, 0.0, 0.7, 0.1)])
+    # only the start delay is committed yet: a new footstep would still replace the first one
+    assert gait.time_to_new_swing(0.1) == pytest.approx(standing, abs=T)
+    for _ in range(40):  # 0.2 s: the start double support and the swing enter the window
+        gait.step()
+    # the new footstep follows the committed swing, with its own double support
+    swing_end = standing + 0.7 - 0.2
+    assert gait.time_to_new_swing(0.1) == pytest.approx(swing_end + 0.1, abs=2 * T)

@@ -6,10 +6,11 @@ import re
 import numpy as np
 import pytest
 
-from coop_envs.walking.footsteps import Foot, StepLimits
+from coop_envs.walking.footsteps import Foot, StepLimits, planar_rotation
 from coop_envs.walking.planner import (
     FootstepPlanner,
     PlannerConfig,
+    predict_planar_pose,
     reference_pose_from_hands,
 )
 
@@ -118,3 +119,41 @@ def test_config_validation():
         ValueError, match=re.escape("PlannerConfig.start_yaw must be finite and > 0")
     ):
         PlannerConfig(start_yaw=float("nan"))
+
+
+def test_predict_planar_pose_integrates_a_constant_twist():
+    """Straight and circular motion against a fine Euler integration of the body twist."""
+    pose, twist, duration = np.array([0.3, -0.2, 0.4]), np.array([0.1, 0.05, 0.2]), 2.5
+    body = planar_rotation(pose[2]).T @ twist[:2]  # constant in the moving frame
+    state = pose.copy()
+    n = 200_000
+    for _ in range(n):
+        state[:2] += planar_rotation(state[2]) @ body * (duration / n)
+        state[2] += twist[2] * duration / n
+    np.testing.assert_allclose(predict_planar_pose(pose, twist, duration), state, atol=1e-5)
+    np.testing.assert_allclose(
+        predict_planar_pose(pose, [0.1, 0.05, 0.0], 2.0), [0.5, -0.1, 0.4], atol=1e-12
+    )
+
+
+def test_plan_with_a_predicted_reference_steps_toward_where_it_will_be():
+    """With ``reference_ahead`` each footstep goes to the reference predicted at the end of its
+    swing, and a moving reference keeps the plan going for all its look-ahead; §6.4.1 as
+    printed (no prediction) stops at the current reference."""
+    config = PlannerConfig(lookahead=3, stop_position=0.001, stop_yaw=0.001)
+    planner = FootstepPlanner(config)
+    lead = 1.8
+    speed = 0.1
+
+    def ahead(tau):
+        return np.array([speed * tau, 0.0, 0.0])
+
+    steps = planner.plan(FEET, [0.0, 0.0, 0.0], False, None, reference_ahead=ahead, lead_time=lead)
+    assert len(steps) == 3
+    period = config.single_support + config.double_support
+    for j, step in enumerate(steps):
+        landing = lead + config.single_support + j * period
+        assert step.x == pytest.approx(speed * landing)  # within the step limits here
+    assert planner.plan(FEET, [0.0, 0.0, 0.0], False) == []  # nothing to do without prediction
+    with_far = planner.plan(FEET, [0.3, 0.0, 0.0], False)
+    assert with_far and all(s.x <= 0.3 + 1e-12 for s in with_far)

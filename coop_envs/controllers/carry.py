@@ -17,8 +17,9 @@ slice per robot) and its own Pinocchio model:
   its steps come from the PD law (6.90) on the displacement of its hands from neutral, which
   sets the target of its on-line footstep planner.
 
-The object reference is a straight line along +x at ``speed``, starting ``start_time`` after
-the first period, with the orientation of the grasp.
+The object reference is a path (:mod:`coop_envs.cooperation.path`: straight along +x, an arc,
+or waypoints) followed at ``speed`` from ``start_time`` after the first period, the object's
+heading turning with the path's tangent.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ from coop_envs.controllers.walking import (
     WalkingOutput,
 )
 from coop_envs.cooperation import InternalWrenchBasis, team_basis
-from coop_envs.cooperation.path import StraightPath
+from coop_envs.cooperation.path import PATH_KINDS, make_path
 from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.spatial import GRAVITY, so3_exp
@@ -106,9 +107,13 @@ class CarryConfig:
 
     Attributes:
         controller: one of :data:`CONTROLLERS`.
-        speed: object reference speed along +x [m/s].
+        speed: object reference speed along its path [m/s].
         start_time: the reference starts moving this long after the first period [s]; the
             default lets the gaits start (their first step waits for the preview horizon).
+        path: the object's reference path, one of
+            :data:`~coop_envs.cooperation.path.PATH_KINDS`: ``"straight"`` (along +x),
+            ``"arc"`` (of ``radius`` [m], positive turns left) or ``"waypoints"`` (``waypoints``:
+            ``(x, y, ψ)`` rows in the initial object frame, joined smoothly).
         symmetry: gains of the symmetry-type law (``force_control`` is overridden by
             ``controller``).
         walking: each robot's walking controller. Default without the null-space posture
@@ -121,24 +126,28 @@ class CarryConfig:
         step_gain: K_Pstep of (6.90) [–]; step_damping: K_Dstep [s].
         footsteps: how the symmetry-type robots choose their footsteps:
 
-            * ``"path"`` (default): each robot walks the object's reference path as its
-              commanded base path (§6.4.1, "for a robot walking free, from a commanded base
-              path"), started early by the gait's start delay so that the first step lands
-              when the object starts, and corrected by ``feet_gain`` times the forward error
-              between the feet reference computed from the mid-point of its reference hands
-              (§6.4.1) and its planned mid-feet;
-            * ``"planner"``: the on-line planner of §6.4.1 on the hands' mid-point alone,
-              decided at every touch-down. Footsteps inside the 1.6 s preview window are
-              committed, so this lags the object by about 2.4 s (0.24 m at 0.1 m/s) and the
-              robots fall behind their arms' reach: kept for the comparison.
+            * ``"planner"`` (default): each robot's on-line planner of §6.4.1 plans from the
+              ground projection of the mid-point of its reference hands, with the e_p / e_A
+              thresholds checked at every touch-down (start, stop, hysteresis), so lateral and
+              yaw errors are corrected and no path is needed in advance. With
+              ``planner_prediction`` (default) each footstep is planned for the mid-point
+              predicted at the end of its own swing from the reference twist of the hybrid
+              controller (docs/design.md, "Footsteps from the hands' mid-point");
+            * ``"path"``: each robot walks the object's reference path as its commanded base
+              path (§6.4.1, "for a robot walking free, from a commanded base path"), started
+              early by the gait's start delay so that the first step lands when the object
+              starts, and corrected by ``feet_gain`` times the forward error between the feet
+              reference from the mid-point of its reference hands and its planned mid-feet.
+              Straight paths only (it has no yaw rate or side-step).
         feet_gain: [1/s] the correction of the "path" mode.
-        planner_lookahead: the symmetry-type footstep planners see the hands' reference
-            mid-point shifted by the object reference's travel over this time [s]. Footsteps
-            already inside the preview window are committed (1.6 s) and the first step waits
-            for the preview horizon, so a planner fed only the current mid-point lags the
-            object by about 2.4 s (0.24 m at 0.1 m/s: more than the arms can stretch); the
-            reference path is known in advance, so the feet are planned for where the hands
-            will be. 0 is §6.4.1 as printed.
+        planner_prediction: the planner plans each footstep for the hands' mid-point predicted
+            at its touch-down (a constant-twist extrapolation of the object's reference twist).
+            False is §6.4.1 as printed: every footstep goes to the current mid-point; footsteps
+            inside the 1.6 s preview window are committed, so the feet lag the hands by about
+            2.4 s (0.24 m at 0.1 m/s, beyond the arms' reach).
+        planner_steps: footsteps each plan holds (the planner's look-ahead): more than the
+            preview window spans (two steps), so that a moving reference never lets a stop be
+            committed.
         stop_position, stop_yaw: the footstep planners' stop thresholds [m], [rad] (unless
             ``walking.planner`` is given). Small, so that a robot keeps walking while the object
             moves: each restart from standing waits for the preview horizon again.
@@ -149,6 +158,9 @@ class CarryConfig:
     controller: str = "symmetry"
     speed: float = 0.1
     start_time: float = 2.0
+    path: str = "straight"
+    radius: float = 3.0
+    waypoints: tuple = ()
     symmetry: SymmetryConfig = field(default_factory=SymmetryConfig)
     walking: WalkingControllerConfig = field(
         default_factory=lambda: WalkingControllerConfig(posture_weight=0.0)
@@ -158,9 +170,10 @@ class CarryConfig:
     damping: DampingConfig = field(default_factory=DampingConfig)
     step_gain: float = 1.0
     step_damping: float = 0.1
-    footsteps: str = "path"
+    footsteps: str = "planner"
     feet_gain: float = 0.5
-    planner_lookahead: float = 2.0
+    planner_prediction: bool = True
+    planner_steps: int = 3
     stop_position: float = 1e-3
     stop_yaw: float = 1e-3
     max_step: float = 0.15
@@ -176,10 +189,24 @@ class CarryConfig:
             raise ValueError(f"footsteps must be 'path' or 'planner', got {self.footsteps!r}")
         if not (math.isfinite(self.start_time) and self.start_time >= 0.0):
             raise ValueError(f"start_time must be ≥ 0 s, got {self.start_time}")
-        for name in ("step_gain", "step_damping", "planner_lookahead", "feet_gain"):
+        for name in ("step_gain", "step_damping", "feet_gain"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be finite and ≥ 0, got {value}")
+        if int(self.planner_steps) != self.planner_steps or self.planner_steps < 1:
+            raise ValueError(f"planner_steps must be an integer ≥ 1, got {self.planner_steps}")
+        if self.path not in PATH_KINDS:
+            raise ValueError(f"path must be one of {list(PATH_KINDS)}, got {self.path!r}")
+        if self.footsteps == "path" and self.path != "straight":
+            raise ValueError(
+                f"footsteps='path' follows straight paths only (no yaw rate or side-step); "
+                f"path={self.path!r} needs footsteps='planner'"
+            )
+        self.make_path()  # checks radius / waypoints
+
+    def make_path(self):
+        """The object's reference path (:func:`~coop_envs.cooperation.path.make_path`)."""
+        return make_path(self.path, self.speed, self.start_time, self.radius, self.waypoints)
 
 
 class CarryDiagnostics(NamedTuple):
@@ -281,6 +308,7 @@ class CarryController:
                     planner,
                     stop_position=cfg.stop_position,
                     stop_yaw=min(cfg.stop_yaw, planner.start_yaw),
+                    lookahead=int(cfg.planner_steps),
                     limits=replace(
                         planner.limits,
                         max_forward=min(planner.limits.max_forward, cfg.max_step),
@@ -310,26 +338,56 @@ class CarryController:
         self._feet_mid: list[np.ndarray | None] = [None] * n
         self._step_error_prev = np.zeros((n, 3))
         self._time = 0.0
-        self.path = StraightPath(speed=cfg.speed, start_time=cfg.start_time)
+        self.path = cfg.make_path()
+        # the gait's first step from standing waits start_delay + start_double_support: the
+        # footsteps follow the reference velocity commanded that much later
+        self._gait_lead = cfg.walking.start_delay + cfg.walking.start_double_support
 
     # ------------------------------------------------------------------ references
     def object_reference(self, t: float) -> np.ndarray:
-        """r_O^des(t) [m]: the straight path along +x (:attr:`path`)."""
+        """r_O^des(t) [m]: the initial object position moved along :attr:`path`."""
         offset = self.path.pose(t)
         return self.object_position0 + np.array([offset[0], offset[1], 0.0])
+
+    def object_rotation_reference(self, t: float) -> np.ndarray:
+        """R_O^des(t): the initial object rotation turned about z by the path's heading."""
+        psi = float(self.path.pose(t)[2])
+        if psi == 0.0:
+            return self.object_rotation0
+        c, s = math.cos(psi), math.sin(psi)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ self.object_rotation0
 
     def object_velocity(self, t: float) -> np.ndarray:
         """ṙ_O^des(t) [m/s]."""
         velocity = self.path.velocity(t)
         return np.array([velocity[0], velocity[1], 0.0])
 
+    def _object_planar(self, t: float) -> np.ndarray:
+        """The object reference's planar pose at ``t``: ``[x, y, ψ]`` with ψ the path's
+        heading change (the initial yaw cancels in :meth:`reference_ahead`)."""
+        offset = self.path.pose(t)
+        return np.array(
+            [self.object_position0[0] + offset[0], self.object_position0[1] + offset[1], offset[2]]
+        )
+
+    def reference_ahead(self, frame: np.ndarray, t: float):
+        """The planner's prediction of a reference frame carried rigidly with the object: the
+        function τ ↦ O(t+τ) ∘ O(t)⁻¹ ∘ frame, O the object reference's planar pose — the
+        planner previews the object's reference motion over its footsteps, as the ZMP preview
+        controller previews its ZMP reference (docs/design.md, "Footsteps from the hands'
+        mid-point")."""
+        inverse_now = _planar_inverse(self._object_planar(t))
+        relative = _planar_compose(inverse_now, frame)
+
+        def ahead(tau: float) -> np.ndarray:
+            return _planar_compose(self._object_planar(t + tau), relative)
+
+        return ahead
+
     def _path_velocity(self, i: int, reference_pose: np.ndarray, t_next: float) -> tuple:
         """Forward speed and yaw rate of robot i in the "path" footstep mode."""
         cfg = self.config
-        walking = cfg.walking
-        # the gait's first step from standing waits start_delay + start_double_support
-        lead = walking.start_delay + walking.start_double_support
-        velocity = self.object_velocity(t_next + lead)
+        velocity = self.object_velocity(t_next + self._gait_lead)
         heading = float(self.walkers[i].initial_feet[0, 2])
         forward = np.array([math.cos(heading), math.sin(heading)])
         speed = float(velocity[:2] @ forward)
@@ -402,6 +460,7 @@ class CarryController:
         hand_wrenches = np.concatenate([r.hand_wrench for r in readings])
         t_next = self._time + self.period
         r_des = self.object_reference(t_next)
+        rot_des = self.object_rotation_reference(t_next)
         if self.config.controller == "leader_follower":
             outputs, reference = self._step_leader_follower(readings, hand_wrenches, residual)
             applied, internal = self.law.measure(reference, self.hand_rotations0, hand_wrenches)
@@ -410,7 +469,7 @@ class CarryController:
             ref_pos, ref_rot = self.law.hand_references
             law = self.law.step(
                 r_des,
-                self.object_rotation0,
+                rot_des,
                 ref_pos,
                 ref_rot,
                 hand_wrenches,
@@ -423,7 +482,6 @@ class CarryController:
             )
             reference = law.hand_positions
             env_on_hands = -hand_wrench_world(law.hand_rotations, law.hand_wrench_feedforward)
-            ahead = self.object_reference(t_next + self.config.planner_lookahead) - r_des
             outputs = []
             for i, walker in enumerate(self.walkers):
                 right, left = 2 * i, 2 * i + 1
@@ -436,17 +494,23 @@ class CarryController:
                         residual,
                     )
                     base_velocity = self._path_velocity(i, reference_pose, t_next)
-                    planner_reference = None
+                    planner_reference = ahead = None
                 else:
                     reference_pose = self._feet_reference(
-                        i, law.hand_positions[right] + ahead, law.hand_positions[left] + ahead
+                        i, law.hand_positions[right], law.hand_positions[left]
                     )
                     base_velocity = None
                     planner_reference = self._offset_reference(reference_pose, i, residual)
+                    ahead = (
+                        self.reference_ahead(planner_reference, t_next)
+                        if self.config.planner_prediction
+                        else None
+                    )
                 command = unchecked(
                     WalkingCommand,
                     base_velocity=base_velocity,
                     reference_pose=planner_reference,
+                    reference_ahead=ahead,
                     hand_targets=(
                         self._hand_pose(
                             law.hand_positions[right], law.hand_rotations[right], right, residual
@@ -495,15 +559,16 @@ class CarryController:
                 offset = self._impedance.step(error).translation[0]
                 self._lf_hands[rows] = nominal + offset
                 heading = float(walker.initial_feet[0, 2])
-                # started one gait start delay early, as the symmetric robots' path mode, so that
-                # its first step lands when the object reference starts
-                lead = cfg.walking.start_delay + cfg.walking.start_double_support
-                moving = self._time + self.period + lead >= cfg.start_time
-                velocity = (cfg.speed if moving else 0.0, 0.0)
+                # the path's speed and yaw rate, started one gait start delay early (as the
+                # footstep planners' preview) so that its first step lands when the object
+                # reference starts
+                path_velocity = self.path.velocity(self._time + self.period + self._gait_lead)
+                moving = float(np.hypot(path_velocity[0], path_velocity[1])) > 0.0
+                velocity = (cfg.speed if moving else 0.0, float(path_velocity[2]))
                 if residual.footstep_offsets is not None:  # the leader walks by velocity
                     velocity = (
                         velocity[0] + residual.footstep_offsets[i, 0] / cfg.walking.single_support,
-                        residual.footstep_offsets[i, 2] / cfg.walking.single_support,
+                        velocity[1] + residual.footstep_offsets[i, 2] / cfg.walking.single_support,
                     )
                 velocity = (velocity[0] * (1.0 if math.cos(heading) >= 0 else -1.0), velocity[1])
                 command = WalkingCommand(base_velocity=velocity)

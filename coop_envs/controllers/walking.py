@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -230,6 +231,10 @@ class WalkingCommand:
         reference_pose: ``[x, y, ψ]`` in {W} of the planner's reference frame (§6.4.1, e.g.
             :func:`~coop_envs.walking.planner.reference_pose_from_hands`), for which the feet keep
             their offsets recorded at the controller's start.
+        reference_ahead: optional prediction of that reference frame (with ``reference_pose``
+            only): a function of the time from now [s] returning its pose ``[x, y, ψ]`` in {W}
+            then. The planner plans each footstep for the reference predicted at the end of its
+            swing (:meth:`~coop_envs.walking.planner.FootstepPlanner.plan`).
         hand_targets: optional ``(right, left)`` grasp-frame targets in {W} (``Pose`` or None
             each); None holds a hand relative to the waist.
         hand_wrenches: optional (2, 6) wrenches ``[f; m]`` the environment exerts on the right and
@@ -238,6 +243,7 @@ class WalkingCommand:
 
     base_velocity: tuple[float, float] | None = (0.0, 0.0)
     reference_pose: np.ndarray | None = None
+    reference_ahead: Callable[[float], np.ndarray] | None = None
     hand_targets: tuple[Pose | None, Pose | None] | None = None
     hand_wrenches: np.ndarray | None = None
 
@@ -253,6 +259,17 @@ class WalkingCommand:
         if self.reference_pose is not None:
             pose = as_finite_array(self.reference_pose, (3,), "reference_pose").copy()
             object.__setattr__(self, "reference_pose", pose)
+        if self.reference_ahead is not None:
+            if self.reference_pose is None:
+                raise ControllerConfigError(
+                    "WalkingCommand.reference_ahead needs a reference_pose (it predicts that "
+                    "frame); with base_velocity leave it None"
+                )
+            if not callable(self.reference_ahead):
+                raise ControllerConfigError(
+                    "WalkingCommand.reference_ahead must be a function of the time ahead [s] "
+                    f"returning [x, y, ψ], got {type(self.reference_ahead).__name__}"
+                )
         if self.hand_targets is not None:
             targets = tuple(self.hand_targets)
             if len(targets) != 2 or any(t is not None and not isinstance(t, Pose) for t in targets):
@@ -575,11 +592,18 @@ class WalkingController:
         cfg = self.config
         if command.reference_pose is not None:
             if touchdown or not gait.walking:
+                ahead = command.reference_ahead
                 steps = self._planner.plan(
                     gait.committed_feet_poses(),
                     command.reference_pose,
                     gait.walking,
                     gait.committed_last_swing,
+                    reference_ahead=ahead,
+                    lead_time=(
+                        0.0
+                        if ahead is None
+                        else gait.time_to_new_swing(self.planner_config.double_support)
+                    ),
                 )
                 if steps or gait.walking:
                     gait.set_footsteps(steps)

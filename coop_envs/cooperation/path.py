@@ -21,9 +21,8 @@ The three kinds:
 
 The chapter gives no path model; these are the standard constant-speed parametrisations
 (a negative speed runs the curve backwards). The team controller
-(:class:`~coop_envs.controllers.carry.CarryController`) follows a :class:`StraightPath`; the arc
-and the waypoints await the turning team of the controller issue (its footsteps must follow a
-yaw rate and side-steps, which the §6.4.1 planner mode gives and the path mode does not).
+(:class:`~coop_envs.controllers.carry.CarryController`) builds its path with :func:`make_path`
+from its configuration.
 """
 
 from __future__ import annotations
@@ -33,7 +32,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ArcPath", "Path", "PathError", "StraightPath", "WaypointPath", "parse_waypoints"]
+__all__ = [
+    "PATH_KINDS",
+    "ArcPath",
+    "Path",
+    "PathError",
+    "StraightPath",
+    "WaypointPath",
+    "make_path",
+    "parse_waypoints",
+]
+
+PATH_KINDS = ("straight", "arc", "waypoints")
 
 
 class PathError(ValueError):
@@ -245,3 +255,23 @@ class WaypointPath(Path):
             "speed_m_s": self.speed,
             "start_time_s": self.start_time,
         }
+
+
+def make_path(kind: str, speed: float, start_time: float, radius: float = 3.0, waypoints=()):
+    """The path of ``kind`` (one of :data:`PATH_KINDS`): ``radius`` [m] is the arc's,
+    ``waypoints`` ((k, 3) ``[x, y, ψ]`` or the text of :func:`parse_waypoints`) the waypoint
+    path's; each is ignored by the other kinds."""
+    if kind == "straight":
+        return StraightPath(speed=speed, start_time=start_time)
+    if kind == "arc":
+        return ArcPath(speed=speed, start_time=start_time, radius=radius)
+    if kind == "waypoints":
+        if isinstance(waypoints, str):
+            waypoints = parse_waypoints(waypoints)
+        points = np.asarray(waypoints, dtype=float)
+        if points.size == 0:
+            raise PathError('path "waypoints" needs waypoints, e.g. "1,0,0;2,1,1.57"')
+        return WaypointPath(
+            speed=speed, start_time=start_time, waypoints=tuple(map(tuple, points.tolist()))
+        )
+    raise PathError(f"path must be one of {list(PATH_KINDS)}, got {kind!r}")

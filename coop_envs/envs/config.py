@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
+from coop_envs.cooperation.path import PathError, make_path
 from coop_envs.sim.scene import ConfigError, SceneConfig
 
 __all__ = [
@@ -74,8 +75,12 @@ class EnvConfig:
         object_size: full box edges (x, y, z) [m]; None: the scene's default.
         object_mass: nominal object mass [kg] (what the controller assumes); None: the scene's
             default (2.5 kg per HRP-2).
-        speed: object reference speed along +x [m/s] (the path is the controller's straight
-            line along +x, starting ``start_time`` after the first period).
+        speed: object reference speed along its path [m/s], starting ``start_time`` after
+            the first period.
+        path: the object's reference path: ``"straight"`` (along +x), ``"arc"`` (radius
+            ``path_radius`` [m], positive turns left) or ``"waypoints"`` (``waypoints``: rows
+            ``(x [m], y [m], ψ [rad])`` in the initial object frame, or their text
+            ``"x,y,ψ;…"``), :mod:`coop_envs.cooperation.path`.
         start_time: when the reference starts moving [s]; None: the team controller's own
             (``carry_config.start_time``, or :class:`CarryConfig`'s default).
         timestep: physics step [s].
@@ -140,6 +145,9 @@ class EnvConfig:
     object_size: tuple[float, float, float] | None = None
     object_mass: float | None = None
     speed: float = 0.1
+    path: str = "straight"
+    path_radius: float = 3.0
+    waypoints: tuple | str = ()
     start_time: float | None = None
     timestep: float = 0.001
     control_period: float = 0.005
@@ -289,6 +297,10 @@ class EnvConfig:
             math.isfinite(self.start_time) and self.start_time >= 0
         ):
             raise EnvConfigError(f"start_time must be ≥ 0 s, got {self.start_time}")
+        try:
+            make_path(self.path, self.speed, 0.0, self.path_radius, self.waypoints)
+        except PathError as error:
+            raise EnvConfigError(str(error)) from None
         try:
             scene = SceneConfig(
                 n_robots=self.n_robots,

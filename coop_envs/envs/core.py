@@ -189,6 +189,9 @@ class CarryCore:
                 **base.__dict__,
                 "controller": config.controller,
                 "speed": config.speed,
+                "path": config.path,
+                "radius": config.path_radius,
+                "waypoints": config.waypoints,
                 "start_time": base.start_time if config.start_time is None else config.start_time,
                 **periodic,
             }

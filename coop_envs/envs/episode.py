@@ -10,8 +10,9 @@ only every decision step):
 - internal wrenches (from :data:`SETTLE_S` on): per basis label and for the team (at each sample
   the label with the largest force error), :func:`coop_envs.metrics.internal_wrench_stats` of
   F^I − F^I,des;
-- the object: position error to its reference (max, RMS), orientation error to its initial
-  orientation (max), distance carried along x.
+- the object: position error to its reference (max, RMS), orientation error to its reference
+  orientation (the initial one turned by the path's heading; max), distance carried along x,
+  the length of the path it travelled in the ground plane, and the reference path itself.
 
 Periods that ended unstable (NaN internal wrench) are left out of the internal-wrench and
 tracking statistics.
@@ -130,11 +131,11 @@ def episode_metrics(core, log: EpisodeLog, spike_threshold: float = 50.0, record
     positions = np.stack(log.positions)
     references = np.stack([r.object_reference for r in records])
     position_error = np.linalg.norm(positions - references, axis=1)[finite]
-    rotation0 = core.object_rotation0
+    reference_rotation = core.team.object_rotation_reference
     orientation = np.array(
         [
-            orientation_error(rotation, rotation0)
-            for rotation, ok in zip(log.rotations, finite, strict=True)
+            orientation_error(rotation, reference_rotation(r.time))
+            for rotation, r, ok in zip(log.rotations, records, finite, strict=True)
             if ok
         ]
     )
@@ -148,6 +149,9 @@ def episode_metrics(core, log: EpisodeLog, spike_threshold: float = 50.0, record
         float(orientation.max()) if orientation.size else None
     )
     result["distance_carried_m"] = float(positions[-1, 0] - core.object_position0[0])
+    steps = np.linalg.norm(np.diff(positions[:, :2], axis=0), axis=1)
+    result["path_length_carried_m"] = float(steps.sum())
+    result["path"] = core.team.path.describe()
     result["fell"] = bool(fell.any())
     if record:
         bounds = np.full((len(records), n, 2), np.nan)

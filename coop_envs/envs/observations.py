@@ -24,7 +24,7 @@ name                        size       meaning                                  
 ``com_velocity``            3          CoM velocity, stance-frame axes                  m/s
 ``gait_phase``              3          one-hot: right support, left support, double     –
 ``object_position_error``   3          r_O − r_O^des, {W}                               m
-``object_rotation_error``   3          log(R_O,0ᵀ R_O), {W}-aligned grasp orientation   rad
+``object_rotation_error``   3          log(R_O,desᵀ R_O), R_O,des the path's heading   rad
 ``object_velocity_error``   3          ṙ_O − ṙ_O^des, {W}                               m/s
 ``object_angular_velocity`` 3          ω_O (the reference is 0), {W}                    rad/s
 ``internal_error``          6(p−1)     team's F^I − F^I,des, basis label order          N, N·m
@@ -166,7 +166,8 @@ def observe(core) -> np.ndarray:
     swing = soles[np.arange(n), 1 - stance_rows]
     obj = core.object_body
     position_error = data.xpos[obj] - reference
-    rotation_error = so3_log(core.object_rotation0.T @ data.xmat[obj].reshape(3, 3))
+    rotation_reference = core.team.object_rotation_reference(0.0 if record is None else record.time)
+    rotation_error = so3_log(rotation_reference.T @ data.xmat[obj].reshape(3, 3))
     velocity, angular = core.object_velocity()
     t = core.time
     ahead = core.team.object_reference(t + core.config.control_period)

@@ -343,6 +343,19 @@ class WalkingPatternGenerator:
         _, keep_until, _ = self._split()
         return self._state_at(keep_until - 1)[0]
 
+    def time_to_new_swing(self, double_support: float) -> float:
+        """Time from the current sample until the swing of the first footstep given to
+        :meth:`set_footsteps` now would begin [s]: the rest of the committed part, then (when
+        walking would resume from standing) the start delay and the start double support, else
+        the footstep's own ``double_support`` [s]. Its swing ends one single support later."""
+        _, keep_until, last_kind = self._split()
+        lead = (keep_until - 1 - self._k) * self._period
+        if last_kind in ("stand", "final"):
+            lead += self.config.start_delay
+        if last_kind in ("hold", "stand", "final"):
+            return lead + self.config.start_double_support
+        return lead + double_support
+
     @property
     def committed_last_swing(self) -> Foot | None:
         """The swing foot of the last committed footstep (or of the last step taken)."""

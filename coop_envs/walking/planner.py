@@ -25,7 +25,13 @@ import numpy as np
 from coop_envs._validation import as_finite_array
 from coop_envs.walking.footsteps import Foot, Footstep, StepLimits, planar_rotation, wrap_angle
 
-__all__ = ["FootErrors", "FootstepPlanner", "PlannerConfig", "reference_pose_from_hands"]
+__all__ = [
+    "FootErrors",
+    "FootstepPlanner",
+    "PlannerConfig",
+    "predict_planar_pose",
+    "reference_pose_from_hands",
+]
 
 
 @dataclass(frozen=True)
@@ -100,6 +106,26 @@ def reference_pose_from_hands(right_hand, left_hand) -> np.ndarray:
     return np.array([middle[0], middle[1], np.arctan2(-across[0], across[1])])
 
 
+def predict_planar_pose(pose, twist, duration: float) -> np.ndarray:
+    """The planar pose ``[x, y, ψ]`` reached after ``duration`` [s] under a constant twist.
+
+    The twist ``[ẋ, ẏ, ψ̇]`` is the frame's velocity at ``pose``, in {W} ([m/s], [rad/s]);
+    constant means constant in the moving frame (a straight line at ψ̇ = 0, else a circular
+    arc), i.e. ``pose ∘ exp(duration · [u, ψ̇])`` with the body velocity ``u = R(ψ)ᵀ [ẋ, ẏ]``
+    and the exponential of SE(2).
+    """
+    x, y, psi = pose
+    vx, vy, rate = twist
+    angle = rate * duration
+    if abs(angle) < 1e-9:
+        return np.array([x + vx * duration, y + vy * duration, psi + angle])
+    # world-frame displacement: ∫ R(ψ̇ s) v ds over [0, duration]
+    sin, one_minus_cos = np.sin(angle), 1.0 - np.cos(angle)
+    dx = (sin * vx - one_minus_cos * vy) / rate
+    dy = (one_minus_cos * vx + sin * vy) / rate
+    return np.array([x + dx, y + dy, psi + angle])
+
+
 class FootstepPlanner:
     """On-line footstep planner of §6.4.1 for one robot.
 
@@ -166,7 +192,13 @@ class FootstepPlanner:
         return limits.to_world(stance, limits.clip(limits.to_stance(stance, desired[foot]), foot))
 
     def plan(
-        self, feet_poses, reference_pose, walking: bool, last_swing: Foot | None = None
+        self,
+        feet_poses,
+        reference_pose,
+        walking: bool,
+        last_swing: Foot | None = None,
+        reference_ahead=None,
+        lead_time: float = 0.0,
     ) -> list[Footstep]:
         """The next footsteps to append to the gait; empty to stand (or stop).
 
@@ -181,32 +213,48 @@ class FootstepPlanner:
                 (starting) swings the foot whose first step, after clipping, leaves the smaller
                 error (errors scaled by the start thresholds): e.g. the left foot opens a step
                 to the left.
+            reference_ahead: optional prediction of the reference frame: a function of the
+                time from now [s] that returns its (3,) pose then (e.g. a constant twist,
+                :func:`predict_planar_pose`, or the reference generator's own preview). With
+                it, each footstep is planned for the reference predicted at the end of its own
+                swing, and the thresholds are checked against the reference predicted for the
+                step after it; without it (§6.4.1 as printed), every step goes to the current
+                reference.
+            lead_time: time from now until the first footstep's swing begins [s] (e.g.
+                :meth:`~coop_envs.walking.gait.WalkingPatternGenerator.time_to_new_swing`);
+                used with ``reference_ahead`` only.
 
         Returns:
             Up to ``lookahead`` footsteps, alternating feet, each within the step limits; the
             look-ahead stops early once the planned feet are within the stop thresholds.
         """
         feet = as_finite_array(feet_poses, (2, 3), "feet_poses").copy()
-        if not self.should_step(feet, reference_pose, walking):
-            return []
         cfg = self.config
-        desired = self.desired_feet(reference_pose)
+        period = cfg.single_support + cfg.double_support
+        if reference_ahead is None:
+            references = [reference_pose] * (cfg.lookahead + 1)
+        else:
+            first = lead_time + cfg.single_support  # the first swing's end
+            references = [reference_ahead(first + j * period) for j in range(cfg.lookahead + 1)]
+        if not self.should_step(feet, references[0], walking):
+            return []
         if last_swing is None:
+            desired = self.desired_feet(references[0])
             scores = []
             for candidate in Foot:
                 trial = feet.copy()
                 trial[candidate] = self._step_to(trial, candidate, desired)
-                err = self.errors(trial, reference_pose)
+                err = self.errors(trial, references[0])
                 scores.append(np.sum(err.position / cfg.start_position + err.yaw / cfg.start_yaw))
             foot = Foot(int(np.argmin(scores)))
         else:
             foot = Foot(last_swing).other
         steps: list[Footstep] = []
-        for _ in range(cfg.lookahead):
-            pose = self._step_to(feet, foot, desired)
+        for j in range(cfg.lookahead):
+            pose = self._step_to(feet, foot, self.desired_feet(references[j]))
             steps.append(Footstep(foot, *pose, cfg.single_support, cfg.double_support))
             feet[foot] = pose
-            if not self.should_step(feet, reference_pose, walking=True):
+            if not self.should_step(feet, references[j + 1], walking=True):
                 break
             foot = foot.other
         return steps
