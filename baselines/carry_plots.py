@@ -8,8 +8,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import numpy as np
 
-__all__ = ["plot_internal_wrench", "plot_object_path", "plot_run", "plot_zmp_x"]
+from coop_envs.sim.scene import robot_colour
+
+__all__ = ["plot_internal_wrench", "plot_object_path", "plot_run", "plot_top_view", "plot_zmp_x"]
 
 _COMPONENTS = ("f_x [N]", "f_y [N]", "f_z [N]", "m_x [N·m]", "m_y [N·m]", "m_z [N·m]")
 
@@ -102,8 +105,46 @@ def plot_object_path(runs: dict, path: str | Path) -> Path:
     return path
 
 
+def plot_top_view(result: dict, path: str | Path, sole=(0.23, 0.13)) -> Path:
+    """The ground plane seen from above: the object's path against its reference, and each
+    robot's footprints (true sole poses at its planned touch-downs), one colour per robot.
+
+    Args:
+        result: :func:`baselines.evaluate.run_carry` with ``record=True``.
+        sole: the footprint's length and width drawn [m].
+    """
+    s = result["series"]
+    fig, ax = plt.subplots(figsize=(7, 5))
+    length, width = sole
+    corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [1, 1]]) * [length / 2, width / 2]
+    for i in range(s["soles"].shape[1]):
+        colour = robot_colour(i)[:3]  # as the robot is drawn in the scene
+        rows = np.flatnonzero(s["touchdown"][:, i])
+        rows = np.concatenate([[0], rows, [len(s["t"]) - 1]])
+        for k in rows:
+            for foot in range(2):
+                x, y, yaw = s["soles"][k, i, foot]
+                c, sn = np.cos(yaw), np.sin(yaw)
+                outline = corners @ np.array([[c, sn], [-sn, c]]) + [x, y]
+                ax.plot(outline[:, 0], outline[:, 1], color=colour, lw=0.6)
+        ax.plot([], [], color=colour, lw=1.5, label=f"robot {'ABCD'[i]} footprints")
+    ax.plot(s["object_ref"][:, 0], s["object_ref"][:, 1], "k--", lw=1.0, label="object reference")
+    ax.plot(s["object"][:, 0], s["object"][:, 1], color="k", lw=1.2, label="object")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title(f"{result['controller']}, {result['robots']} humanoids", fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def plot_run(result: dict, directory: str | Path) -> list[Path]:
-    """The three plots of one run."""
+    """The plots of one run: internal wrench, object path, top view, each robot's ZMP x."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     name = result["controller"]
@@ -111,6 +152,7 @@ def plot_run(result: dict, directory: str | Path) -> list[Path]:
     written = [
         plot_internal_wrench(runs, out / f"internal_wrench_{name}.png"),
         plot_object_path(runs, out / f"object_path_{name}.png"),
+        plot_top_view(result, out / f"top_view_{name}.png"),
     ]
     for robot in range(result["robots"]):
         written.append(plot_zmp_x(runs, out / f"zmp_x_{name}_robot{robot}.png", robot))

@@ -50,7 +50,13 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_run, plot_zmp_x
+from baselines.carry_plots import (
+    plot_internal_wrench,
+    plot_object_path,
+    plot_run,
+    plot_top_view,
+    plot_zmp_x,
+)
 from baselines.video import make_renderer, render_frame, write_video
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
 from coop_envs.cooperation.path import PATH_KINDS, PathError, make_path
@@ -259,7 +265,10 @@ def plot_comparison(
     n_robots: int, seed: int, speed: float, duration: float, directory: str | Path, **kwargs
 ) -> list[Path]:
     """Run the three controllers on one seed and write the comparison plots (Figs. 6.25 and 6.28
-    layouts of :mod:`baselines.carry_plots`, and the object path)."""
+    layouts of :mod:`baselines.carry_plots`, the object path and the symmetry type's top view;
+    file names end in ``_{path}`` for a path other than straight)."""
+    kind = kwargs.get("path", "straight")
+    tag = f"{n_robots}robots" + ("" if kind == "straight" else f"_{kind}")
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     runs = {
@@ -269,13 +278,14 @@ def plot_comparison(
     return [
         plot_internal_wrench(
             {k: runs[k] for k in ("position_only", "symmetry")},
-            out / f"fig6_25_internal_wrench_{n_robots}robots.png",
+            out / f"fig6_25_internal_wrench_{tag}.png",
         ),
         plot_zmp_x(
             {k: runs[k] for k in ("leader_follower", "symmetry")},
-            out / f"fig6_28_zmp_x_{n_robots}robots.png",
+            out / f"fig6_28_zmp_x_{tag}.png",
         ),
-        plot_object_path(runs, out / f"object_path_{n_robots}robots.png"),
+        plot_object_path(runs, out / f"object_path_{tag}.png"),
+        plot_top_view(runs["symmetry"], out / f"top_view_{tag}.png"),
     ]
 
 

@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from baselines import video
@@ -44,10 +45,33 @@ def test_command_line_writes_json_plots_and_video(tmp_path):
     assert path.stat().st_size > 1000
     result = json.loads((tmp_path / "r.json").read_text())
     assert result["sim_s"] == pytest.approx(0.4) and not result["fell"]
+    assert result["path"]["kind"] == "straight"
     names = sorted(p.name for p in (tmp_path / "plots").iterdir())
     assert names == [
         "internal_wrench_symmetry.png",
         "object_path_symmetry.png",
+        "top_view_symmetry.png",
         "zmp_x_symmetry_robot0.png",
         "zmp_x_symmetry_robot1.png",
     ]
+
+
+def test_the_team_turns_along_an_arc_and_the_json_records_the_path(tmp_path):
+    """8 s on an arc of 1 m radius (ψ̇ = 0.1 rad/s from 2 s): the object turns with its
+    reference, the robots turn with it (footsteps from the hands' mid-point), nobody falls."""
+    result = run_carry(2, "symmetry", 0.1, 8.0, seed=0, path="arc", radius=1.0, record=True)
+    assert result["path"] == {
+        "kind": "arc",
+        "radius_m": 1.0,
+        "speed_m_s": 0.1,
+        "start_time_s": 2.0,
+    }
+    assert not result["fell"], result["robots_metrics"]
+    heading = 0.1 * (8.0 - 2.0) / 1.0  # 0.6 rad at the end
+    assert result["object_orientation_error_max_rad"] < 0.05
+    assert result["object_position_error_max_m"] < 0.03
+    soles = result["series"]["soles"]  # (K, n, 2, 3)
+    turned = np.angle(np.exp(1j * (soles[-1, :, :, 2] - soles[0, :, :, 2])))  # (n, 2)
+    assert np.all(np.abs(turned - heading) < 0.15), turned  # every foot turned with the object
+    with pytest.raises(ValueError, match="radius must be a finite number"):
+        run_carry(duration=1.0, path="arc", radius=0.1)

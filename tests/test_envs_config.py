@@ -57,6 +57,10 @@ def test_negative_mass_and_unknown_controller():
         ({"out_of_range": "wrap"}, "out_of_range must be one of ['clip', 'error']"),
         ({"render_mode": "ansi"}, "render_mode must be None or one of ['human', 'rgb_array']"),
         ({"speed": 2.0}, "speed must be a finite |v| ≤ 0.5 m/s, got 2.0"),
+        ({"path": "spiral"}, "path must be one of ['straight', 'arc', 'waypoints'], got 'spiral'"),
+        ({"path": "arc", "path_radius": 0.2}, "radius must be a finite number with |R| ≥ 0.5 m"),
+        ({"path": "waypoints"}, 'path "waypoints" needs waypoints, e.g. "1,0,0;2,1,1.57"'),
+        ({"path": "waypoints", "waypoints": "1,0"}, "waypoint 0 '1,0' must be three finite"),
     ],
 )
 def test_invalid_fields(kwargs, message):

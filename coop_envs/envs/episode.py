@@ -73,8 +73,10 @@ def episode_metrics(core, log: EpisodeLog, spike_threshold: float = 50.0, record
     ``internal`` (label → stats, and ``"team"``), ``internal_labels``, ``spike_threshold_N``,
     ``object_position_error_max_m`` / ``_rms_m``, ``object_orientation_error_max_rad``,
     ``distance_carried_m``, ``fell`` and, with ``record``, ``series``: ``t`` (K,), ``object``
-    and ``object_ref`` (K, 3), ``zmp`` and ``zmp_bounds_x`` (K, n, 2; NaN where invalid or
-    before :data:`SETTLE_S`), ``internal`` (the finite rows of F^I, (K', 6(p−1))).
+    and ``object_ref`` (K, 3), ``soles`` (K, n, 2, 3) true sole poses ``[x, y, ψ]``,
+    ``touchdown`` (K, n) the planned touch-downs, ``zmp`` and ``zmp_bounds_x`` (K, n, 2; NaN
+    where invalid or before :data:`SETTLE_S`), ``internal`` (the finite rows of F^I,
+    (K', 6(p−1))).
 
     Raises:
         ValueError: ``spike_threshold`` is not a positive force, or the log is empty.
@@ -170,5 +172,9 @@ def episode_metrics(core, log: EpisodeLog, spike_threshold: float = 50.0, record
             "zmp": zmp,
             "zmp_bounds_x": bounds,
             "internal": measured,
+            "soles": np.stack([r.soles for r in records]),
+            "touchdown": np.array(
+                [[w.touchdown for w in r.diagnostics.walking] for r in records], dtype=bool
+            ),
         }
     return result
