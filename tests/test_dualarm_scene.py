@@ -57,7 +57,8 @@ def test_bad_config_is_refused():
 def test_palm_contacts_use_the_palm_contact_parameters():
     """MuJoCo mixes the solref/solimp of two geoms of equal priority (solmix): the palm–box
     contacts once ran at solref (0.012, 1), the mean of the palm's and the box's default, not the
-    documented palm values, and the softer contact let the box creep ~3.5 mm per shake phase."""
+    documented palm values: contact damping b ≈ 172 /s, and the box crept J̇q̇/b ≈ 8 mm/s under
+    the x shake (11.6 mm over the run)."""
     from coop_envs.dualarm.episode import EpisodeConfig, ShakeEpisode
 
     episode = ShakeEpisode(EpisodeConfig(seed=None, squeeze=10.0))
@@ -72,6 +73,8 @@ def test_palm_contacts_use_the_palm_contact_parameters():
     ]
     assert len(palm_contacts) >= 8  # the plate's corners on each side
     for contact in palm_contacts:
+        # the contact's damping b sets the creep J̇q̇/b (docs/dualarm.md "Slip"): at 1/timestep
+        assert data.efc_KBIP[contact.efc_address, 1] >= 0.95 / config.timestep
         assert np.allclose(contact.solref, config.palm_solref)
         assert np.allclose(contact.solimp, config.palm_solimp)
         assert contact.dim == 3

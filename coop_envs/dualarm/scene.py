@@ -19,13 +19,17 @@ Composition (MjSpec, docs/design.md "Layers"):
   lower_support` then drops the column 0.3 m away. The column collides with the box only.
 
 Contact parameters (chosen; docs/dualarm.md "Scene and contact"): palm–box ``condim`` 3 with
-elliptic cones, friction μ = 0.5 (rubber on cardboard), ``solref`` (0.002, 1) (the stiffest
-time constant MuJoCo advises at a 1 ms step, 2 × timestep), ``solimp``
-(0.95, 0.99, 0.001, 0.5, 2), ``impratio`` 10 and 5 noslip iterations. The palm geoms have
-``priority`` 1, so a palm–box contact takes exactly the palm's parameters: with equal
-priorities MuJoCo averages the two geoms' solref/solimp (``solmix``), and the contact ran at
-(0.012, 1), the mean with the box's default (0.02, 1). The box's creep between the palms under
-the shake grows with the contact time constant (docs/dualarm.md "Slip: cause and fix").
+elliptic cones, friction μ = 0.5 (rubber on cardboard), ``solref`` (−64000, −1000), MuJoCo's
+direct form (stiffness [1/s²], damping b [1/s]): the stiffness of a 4 ms time constant and
+the damping 1/timestep, the most a 1 ms step allows (b·h = 1); ``solimp``
+(0.95, 0.99, 0.001, 0.5, 2), ``impratio`` 10 and 5 noslip iterations. The damping matters:
+MuJoCo's contact rows constrain J q̈ and leave out the contact points' velocity-product
+acceleration J̇ q̇, and the friction rows have no position term, so the palm's centripetal
+acceleration (the arm joints turning to move the hand straight) becomes a relative slip
+velocity ≈ J̇ q̇ / b that integrates into creep (docs/dualarm.md "Slip: cause and fix").
+The palm geoms have ``priority`` 1, so a palm–box contact takes exactly the palm's
+parameters: with equal priorities MuJoCo averages the two geoms' solref/solimp (``solmix``),
+and the contact ran at solref (0.012, 1) (b ≈ 172 /s), the mean with the box's default.
 Box–palm collisions are box–box, which MuJoCo resolves with up to 8 contact points, so a flat
 plate transmits moments about all three axes through the spread of its points.
 """
@@ -78,7 +82,8 @@ class ShakeSceneConfig:
         object_offset: box centre from the waist in the keyframe, {W} axes [m].
         palm_half_size: half edge of the square palm plate [m] (chosen: HOAP-2's hand width).
         palm_friction: nominal palm–box sliding friction μ.
-        palm_solref, palm_solimp: palm–box contact softness (MuJoCo's solref and solimp).
+        palm_solref, palm_solimp: palm–box contact softness (MuJoCo's solref, here in its direct
+            form (−stiffness, −damping), and solimp; module doc).
         mass_scale, friction_scale: the seed's randomisation of the real box mass and of the
             palm friction, which the controller does not know (issue §4: U(0.9, 1.1), U(0.8, 1.2)).
     """
@@ -88,7 +93,7 @@ class ShakeSceneConfig:
     object_offset: tuple[float, float, float] = (0.12, 0.0, 0.064)
     palm_half_size: float = 0.025
     palm_friction: float = 0.5
-    palm_solref: tuple[float, float] = (0.002, 1.0)
+    palm_solref: tuple[float, float] = (-64000.0, -1000.0)
     palm_solimp: tuple[float, ...] = (0.95, 0.99, 0.001, 0.5, 2.0)
     mass_scale: float = 1.0
     friction_scale: float = 1.0
