@@ -131,8 +131,8 @@ class CarryConfig:
               thresholds checked at every touch-down (start, stop, hysteresis), so lateral and
               yaw errors are corrected and no path is needed in advance. With
               ``planner_prediction`` (default) each footstep is planned for the mid-point
-              predicted at the end of its own swing from the reference twist of the hybrid
-              controller (docs/design.md, "Footsteps from the hands' mid-point");
+              predicted at the end of its own swing, the object reference previewed over the
+              plan (docs/design.md, "Footsteps from the hands' mid-point");
             * ``"path"``: each robot walks the object's reference path as its commanded base
               path (§6.4.1, "for a robot walking free, from a commanded base path"), started
               early by the gait's start delay so that the first step lands when the object
@@ -141,7 +141,8 @@ class CarryConfig:
               Straight paths only (it has no yaw rate or side-step).
         feet_gain: [1/s] the correction of the "path" mode.
         planner_prediction: the planner plans each footstep for the hands' mid-point predicted
-            at its touch-down (a constant-twist extrapolation of the object's reference twist).
+            at its touch-down: the mid-point frame carried rigidly with the object reference
+            over the next few seconds (:meth:`CarryController.reference_ahead`).
             False is §6.4.1 as printed: every footstep goes to the current mid-point; footsteps
             inside the 1.6 s preview window are committed, so the feet lag the hands by about
             2.4 s (0.24 m at 0.1 m/s, beyond the arms' reach).
@@ -340,7 +341,8 @@ class CarryController:
         self._time = 0.0
         self.path = cfg.make_path()
         # the gait's first step from standing waits start_delay + start_double_support: the
-        # footsteps follow the reference velocity commanded that much later
+        # velocity-walking robots (path mode, the leader) walk the reference velocity commanded
+        # that much later
         self._gait_lead = cfg.walking.start_delay + cfg.walking.start_double_support
 
     # ------------------------------------------------------------------ references
