@@ -51,7 +51,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--video", type=Path, default=None, help="GIF or MP4 (needs MUJOCO_GL)")
     parser.add_argument("--amplitude", type=_nonnegative, default=0.02, help="shake [m]")
     parser.add_argument("--frequency", type=_nonnegative, default=2.5, help="shake [Hz]")
-    parser.add_argument("--angle", type=_nonnegative, default=0.25, help="rotation [rad]")
+    parser.add_argument("--angle", type=_nonnegative, default=0.35, help="rotation [rad]")
     parser.add_argument("--angular-frequency", type=_nonnegative, default=2.0, help="[Hz]")
     parser.add_argument("--shake-duration", type=_nonnegative, default=1.2, help="each [s]")
     parser.add_argument("--n-substeps", type=int, default=2, help="physics steps per period")

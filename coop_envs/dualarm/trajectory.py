@@ -66,7 +66,7 @@ class ShakeTrajectory:
     position0: tuple[float, float, float]
     amplitude: float = 0.02
     frequency: float = 2.5
-    angle: float = 0.25
+    angle: float = 0.35
     angular_frequency: float = 2.0
     t_grasp: float = 0.3
     t_lift: float = 0.8
