@@ -28,6 +28,7 @@ DELEGATED = {
     "carry": ("baselines.evaluate", "a carrying episode, or --compare the three controllers"),
     "bench": ("coop_envs.bench", "environment speed, or --against a commit"),
     "soak": ("coop_envs.soak", "long random-action runs: exceptions, NaNs, memory"),
+    "shake": ("baselines.shake", "dual-arm shake of a box held by friction (§6.5, Fig. 6.33)"),
 }
 """Command → (module whose ``main(argv)`` runs it, one-line help)."""
 

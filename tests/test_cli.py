@@ -32,6 +32,7 @@ def test_demo_command_writes_metrics_and_plots(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.glob("*.png")) == [
         "internal_wrench_symmetry.png",
         "object_path_symmetry.png",
+        "top_view_symmetry.png",
         "zmp_x_symmetry_robot0.png",
         "zmp_x_symmetry_robot1.png",
     ]
@@ -44,7 +45,16 @@ def test_help_lists_every_command(capsys):
     out = capsys.readouterr().out
     for command in ("demo", "report", *DELEGATED):
         assert command in out
-    assert set(DELEGATED) == {"train", "evaluate", "walk", "walk-sweep", "carry", "bench", "soak"}
+    assert set(DELEGATED) == {
+        "train",
+        "evaluate",
+        "walk",
+        "walk-sweep",
+        "carry",
+        "bench",
+        "soak",
+        "shake",
+    }
 
 
 @pytest.mark.parametrize("command", sorted(DELEGATED))
