@@ -464,31 +464,19 @@ def train(args: TrainArgs) -> dict:
         n_envs = args.n_envs if args.n_envs is not None else int(entry["n_envs"])
         num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
         env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
-    try:  # invalid keyword arguments fail here, before any subprocess starts
-        parallel_env(**env_kwargs)
-    except EnvConfigError as error:
-        raise TrainConfigError(f"env_kwargs: {error}") from error
+    _check_env_kwargs(env_kwargs)  # before any subprocess starts
     device = _device(args.device)
     ppo = _ppo_kwargs(entry["ppo"])
     out.mkdir(parents=True, exist_ok=True)
-    resolved = {
-        "args": _saved_args(args),
-        "env_id": args.env,
-        "n_envs": n_envs,
-        "num_envs": num_envs,
-        "device": device,
-        "env_kwargs": env_kwargs,
-        **{k: entry[k] for k in ("checkpoint_every", "eval_every", "eval_episodes", "eval_seed")},
-        "normalize": entry["normalize"],
-        "zero_init_action": bool(entry["zero_init_action"]),
-        "ppo": entry["ppo"],
-        "versions": {
-            "python": platform.python_version(),
-            "stable_baselines3": stable_baselines3.__version__,
-            "torch": str(torch.__version__),
-            "numpy": np.__version__,
-        },
-    }
+    resolved = _resolved_config(
+        args,
+        entry,
+        env_kwargs,
+        n_envs,
+        num_envs,
+        device,
+        {"stable_baselines3": stable_baselines3.__version__, "torch": str(torch.__version__)},
+    )
     if not args.resume:
         (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
     venv = VecMonitor(carry_vec_env(env_kwargs, n_envs, num_envs, subprocess=args.subprocess))
@@ -571,6 +559,50 @@ def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, sizes, de
     return summary
 
 
+def _check_env_kwargs(env_kwargs: dict) -> None:
+    """Invalid environment keyword arguments fail here, before any worker or Ray starts."""
+    try:
+        parallel_env(**env_kwargs)
+    except EnvConfigError as error:
+        raise TrainConfigError(f"env_kwargs: {error}") from error
+
+
+def _resolved_config(
+    args, entry, env_kwargs, n_envs, num_envs, device, library, backend=None, rllib=None
+) -> dict:
+    """What ``config.yaml`` records of a run, for either backend: ``library`` holds the
+    backend's library versions, torch's included (between python's and numpy's); ``backend``
+    and the ``rllib`` section
+    appear only when given (an SB3 run's file stays as it was)."""
+    resolved = {"args": _saved_args(args)}
+    if backend is not None:
+        resolved["backend"] = backend
+    resolved.update(
+        {
+            "env_id": args.env,
+            "n_envs": n_envs,
+            "num_envs": num_envs,
+            "device": device,
+            "env_kwargs": env_kwargs,
+            **{
+                k: entry[k]
+                for k in ("checkpoint_every", "eval_every", "eval_episodes", "eval_seed")
+            },
+            "normalize": entry["normalize"],
+            "zero_init_action": bool(entry["zero_init_action"]),
+            "ppo": entry["ppo"],
+        }
+    )
+    if rllib is not None:
+        resolved["rllib"] = rllib
+    resolved["versions"] = {
+        "python": platform.python_version(),
+        **library,
+        "numpy": np.__version__,
+    }
+    return resolved
+
+
 def _saved_args(args: TrainArgs) -> dict:
     saved = {**asdict(args), "overrides": list(args.overrides)}
     saved.pop("ray_address")  # where the cluster was, not part of the run
@@ -610,31 +642,19 @@ def _train_rllib(args: TrainArgs) -> dict:
         num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
         env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
         section = rllib_backend.rllib_section(entry, args.policies, args.num_env_runners)
-    try:
-        parallel_env(**env_kwargs)
-    except EnvConfigError as error:
-        raise TrainConfigError(f"env_kwargs: {error}") from error
+    _check_env_kwargs(env_kwargs)
     device = _device(args.device)
-    resolved = {
-        "args": _saved_args(args),
-        "backend": "rllib",
-        "env_id": args.env,
-        "n_envs": None,
-        "num_envs": num_envs,
-        "device": device,
-        "env_kwargs": env_kwargs,
-        **{k: entry[k] for k in ("checkpoint_every", "eval_every", "eval_episodes", "eval_seed")},
-        "normalize": entry["normalize"],
-        "zero_init_action": bool(entry["zero_init_action"]),
-        "ppo": entry["ppo"],
-        "rllib": section,
-        "versions": {
-            "python": platform.python_version(),
-            "ray": ray.__version__,
-            "torch": str(torch.__version__),
-            "numpy": np.__version__,
-        },
-    }
+    resolved = _resolved_config(
+        args,
+        entry,
+        env_kwargs,
+        None,
+        num_envs,
+        device,
+        {"ray": ray.__version__, "torch": str(torch.__version__)},
+        backend="rllib",
+        rllib=section,
+    )
     # invalid ppo or rllib entries fail here, before Ray starts
     rllib_backend.ppo_config(entry, env_kwargs, section, args.seed, num_envs, device)
     out.mkdir(parents=True, exist_ok=True)
