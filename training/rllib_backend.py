@@ -5,12 +5,21 @@ stack (RLModule, Learner, EnvRunner), locally or on a Ray cluster.
 
     python -m training.train --backend rllib --env carry_v0 --robots 2 --timesteps N --seed S
         --out runs/NAME [--num-env-runners K] [--ray-address ADDR] [--policies shared|per_agent]
+        [--critic local|central]
     python -m training.train --resume runs/NAME [--timesteps N] [--ray-address ADDR]
 
 Each env runner steps ``num_envs`` copies of ``carry_v0`` through RLlib's own
 ``ParallelPettingZooEnv``. The agents map to one module (``policies: shared``, parameter
 sharing as in the SB3 backend) or to one module each (``per_agent``); the module is
 :class:`training.rllib_module.ResidualPPOModule`. The learner runs in this process.
+
+``--critic`` (``rllib.critic``) picks what the value function reads: ``local`` (the default,
+independent PPO) the agent's own observation; ``central`` (MAPPO) the env's global
+``state()``, which :class:`training.rllib_env.StateObservationEnv` appends to each agent's
+observation (``[obs | state]``, one ``Box``). The policy reads the agent's observation under
+both, so evaluation (:class:`RllibPolicy`) needs no state. The learner is RLlib's PPO learner
+unchanged: its GAE connector asks the module for the values, and the module answers from the
+state.
 
 Configuration: the YAML entry of the SB3 backend, read with the same meaning (table below),
 plus an ``rllib`` section for what only RLlib has (:data:`RLLIB_DEFAULTS`).
@@ -69,6 +78,7 @@ import numpy as np
 from training.checkpoints import CheckpointError, rng_state, set_rng_state
 
 __all__ = [
+    "CRITICS",
     "POLICIES",
     "RLLIB_DEFAULTS",
     "RllibPolicy",
@@ -81,9 +91,12 @@ __all__ = [
 ]
 
 POLICIES = ("shared", "per_agent")
-ENV_NAME = "coop_envs_carry_v0"
+CRITICS = ("local", "central")
 RLLIB_DEFAULTS = {
     "policies": "shared",
+    # local: each agent's value function reads its own observation (independent PPO);
+    # central: it reads the env's state() (MAPPO)
+    "critic": "local",
     "num_env_runners": 1,
     # a local Ray instance gets this many CPUs; None: one per env runner, at most the cores
     "num_cpus": None,
@@ -132,9 +145,12 @@ def _error(message: str) -> Exception:
     return TrainConfigError(message)
 
 
-def rllib_section(entry: dict, policies: str | None, num_env_runners: int | None) -> dict:
+def rllib_section(
+    entry: dict, policies: str | None, num_env_runners: int | None, critic: str | None = None
+) -> dict:
     """The ``rllib`` section of a YAML entry with defaults filled in and the command line's
-    ``--policies`` / ``--num-env-runners`` (when not None) applied."""
+    ``--policies`` / ``--num-env-runners`` / ``--critic`` (when not None) applied. A run saved
+    before ``critic`` existed reads ``local``."""
     section = dict(entry.get("rllib") or {})
     unknown = sorted(set(section) - set(RLLIB_DEFAULTS))
     if unknown:
@@ -146,8 +162,12 @@ def rllib_section(entry: dict, policies: str | None, num_env_runners: int | None
         section["policies"] = policies
     if num_env_runners is not None:
         section["num_env_runners"] = num_env_runners
+    if critic is not None:
+        section["critic"] = critic
     if section["policies"] not in POLICIES:
         raise _error(f"rllib.policies must be one of {list(POLICIES)}, got {section['policies']!r}")
+    if section["critic"] not in CRITICS:
+        raise _error(f"rllib.critic must be one of {list(CRITICS)}, got {section['critic']!r}")
     runners = section["num_env_runners"]
     if not (isinstance(runners, int) and runners >= 0):
         raise _error(
@@ -159,7 +179,7 @@ def rllib_section(entry: dict, policies: str | None, num_env_runners: int | None
     return section
 
 
-def _model_config(ppo: dict, zero_init_action: bool) -> dict:
+def _model_config(ppo: dict, zero_init_action: bool, critic: str, obs_size: int) -> dict:
     policy_kwargs = dict(ppo.get("policy_kwargs") or {})
     unknown = sorted(set(policy_kwargs) - _POLICY_KWARGS)
     if unknown:
@@ -189,15 +209,10 @@ def _model_config(ppo: dict, zero_init_action: bool) -> dict:
         "activation": activation,
         "log_std_init": float(policy_kwargs.get("log_std_init", 0.0)),
         "zero_init_action": bool(zero_init_action),
+        "critic": critic,
+        # the policy's input, the first obs_size entries (central: the state follows them)
+        "obs_size": int(obs_size),
     }
-
-
-def _make_env(env_config: dict):
-    from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
-
-    from coop_envs.carry_v0 import parallel_env
-
-    return ParallelPettingZooEnv(parallel_env(**env_config))
 
 
 def _to_shared(agent_id, episode=None, **kwargs) -> str:
@@ -223,6 +238,7 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
     from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
+    from training.rllib_env import CRITIC_ENVS, sizes
     from training.rllib_module import ResidualPPOModule
 
     ppo = dict(entry["ppo"])
@@ -248,7 +264,8 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
         module_ids, mapping = ["shared"], _to_shared
     else:
         module_ids, mapping = agents, _to_own
-    model_config = _model_config(ppo, entry["zero_init_action"])
+    obs_size, _ = sizes(env_kwargs)
+    model_config = _model_config(ppo, entry["zero_init_action"], section["critic"], obs_size)
     spec = MultiRLModuleSpec(
         rl_module_specs={
             m: RLModuleSpec(module_class=ResidualPPOModule, model_config=model_config)
@@ -265,7 +282,7 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
         runners["env_to_module_connector"] = _mean_std_filter(float(norm["clip_obs"]))
     return (
         PPOConfig()
-        .environment(ENV_NAME, env_config=dict(env_kwargs))
+        .environment(CRITIC_ENVS[section["critic"]][0], env_config=dict(env_kwargs))
         .env_runners(**runners)
         .multi_agent(
             policies=set(module_ids), policy_mapping_fn=mapping, count_steps_by="agent_steps"
@@ -391,7 +408,8 @@ class RllibPolicy:
         mapping = {a: algo.config.policy_mapping_fn(a, None) for a in agents}
         modules = {m: algo.get_module(m) for m in set(mapping.values())}
         state = algo.env_runner.get_state(components="env_to_module_connector")
-        return cls(modules, mapping, _filters(state.get("env_to_module_connector", {})))
+        connector = state.get("env_to_module_connector", {})
+        return cls(modules, mapping, _filters(connector, _obs_sizes(modules, mapping)))
 
     @classmethod
     def from_checkpoint(cls, path: str | Path, agents: list[str]) -> RllibPolicy:
@@ -407,7 +425,7 @@ class RllibPolicy:
         filters = {}
         if connector.is_dir():
             with (connector / "state.pkl").open("rb") as f:
-                filters = _filters({"MeanStdFilter": pickle.load(f)})
+                filters = _filters({"MeanStdFilter": pickle.load(f)}, _obs_sizes(modules, mapping))
         return cls(modules, mapping, filters)
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
@@ -425,19 +443,37 @@ class RllibPolicy:
         return np.clip(np.stack(actions), -1.0, 1.0)
 
 
-def _filters(connector_state: dict) -> dict:
+def _obs_sizes(modules: dict, mapping: dict) -> dict:
+    """Agent → the size of its own observation, the policy's input (``critic: central``
+    appends the state to it; a module saved before ``obs_size`` existed reads all of it)."""
+    sizes = {}
+    for agent, module_id in mapping.items():
+        module = modules[module_id]
+        sizes[agent] = int(module.model_config.get("obs_size", module.observation_space.shape[0]))
+    return sizes
+
+
+def _filters(connector_state: dict, obs_sizes: dict) -> dict:
+    """Each agent's ``MeanStdFilter`` restricted to its own observation: the first
+    ``obs_sizes[agent]`` entries of the statistics (all of them under ``critic: local``; under
+    ``central`` the state's entries follow and serve only the critic)."""
     from ray.rllib.utils.filter import MeanStdFilter, RunningStat
 
     filters = {}
     for agent, state in (connector_state.get("MeanStdFilter") or {}).items():
+        n = obs_sizes[agent]
         f = MeanStdFilter(
-            state["shape"],
+            (n,),
             demean=state["de_mean_to_zero"],
             destd=state["de_std_to_one"],
             clip=state["clip_by_value"],
         )
         (stats,) = state["running_stats"]  # one Box observation
-        f.running_stats = RunningStat.from_state(stats)
+        stats = RunningStat.from_state(stats)
+        for name in ("mean_array", "mean_delta_array", "sum_sq_diff_array"):
+            setattr(stats, name, getattr(stats, name)[:n])
+        stats.sum_sq_diff_delta_array = stats.sum_sq_diff_delta_array[:n]
+        f.running_stats = stats
         filters[agent] = f
     return filters
 
@@ -542,7 +578,9 @@ def train_rllib(
     board = None
     algo = None
     try:
-        tune.register_env(ENV_NAME, _make_env)
+        from training.rllib_env import CRITIC_ENVS
+
+        tune.register_env(*CRITIC_ENVS[section["critic"]])
         config = ppo_config(
             entry, env_kwargs, section, args.seed, resolved["num_envs"], resolved["device"]
         )
@@ -635,6 +673,7 @@ def train_rllib(
         "num_env_runners": section["num_env_runners"],
         "num_envs": resolved["num_envs"],
         "policies": section["policies"],
+        "critic": section["critic"],
         "slots": copies * len(agents),
         "device": resolved["device"],
         "wall_s": wall,

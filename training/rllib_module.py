@@ -9,6 +9,15 @@ controller (zero residual) at step 0, as SB3's ``zero_init_action`` does. RLlib'
 module can do neither (its actor and critic share one layer shape, its log std is an output
 of the network unless ``free_log_std``, and its head starts nonzero).
 
+``critic`` (``model_config``, default ``local``) says what the value function reads:
+
+- ``local``: the agent's own observation, as the policy (independent PPO; the observation
+  space is the agent's ``Box``);
+- ``central``: the team's global state (MAPPO's centralised critic). Each observation is
+  then :mod:`training.rllib_env`'s ``[own observation | state()]``: the policy reads the
+  first ``obs_size`` entries only, the value function the rest only, so the deterministic
+  policy needs nothing beyond the agent's observation at evaluation.
+
 This module imports ray and torch; only the RLlib backend imports it (its workers import it
 by name, so on a cluster ``coop-envs`` must be installed on every node).
 """
@@ -22,10 +31,14 @@ from ray.rllib.core.columns import Columns
 from ray.rllib.core.rl_module.apis.value_function_api import ValueFunctionAPI
 from ray.rllib.core.rl_module.torch import TorchRLModule
 
-__all__ = ["MODEL_CONFIG_KEYS", "ResidualPPOModule"]
+__all__ = ["CRITICS", "MODEL_CONFIG_KEYS", "ResidualPPOModule"]
 
 MODEL_CONFIG_KEYS = ("pi_hiddens", "vf_hiddens", "activation", "log_std_init", "zero_init_action")
-"""The ``model_config`` entries :class:`ResidualPPOModule` reads."""
+"""The ``model_config`` entries :class:`ResidualPPOModule` needs; ``critic`` and ``obs_size``
+(the policy's input size) are optional (a module saved before them: ``local``, all of the
+observation)."""
+CRITICS = ("local", "central")
+"""What the value function reads (module docstring)."""
 
 
 def _mlp(sizes: list[int], activation: type[torch.nn.Module]) -> torch.nn.Sequential:
@@ -49,10 +62,26 @@ class ResidualPPOModule(TorchRLModule, ValueFunctionAPI):
                 f"activation {config['activation']!r} is not a torch.nn module name (e.g. Tanh)"
             )
         activation = getattr(torch.nn, config["activation"])
-        n_obs = int(self.observation_space.shape[0])
+        self.critic = config.get("critic", "local")
+        if self.critic not in CRITICS:
+            raise ValueError(f"critic must be one of {list(CRITICS)}, got {self.critic!r}")
+        n_all = int(self.observation_space.shape[0])
+        n_obs = int(config.get("obs_size", n_all))
+        if self.critic == "central":
+            if not 0 < n_obs < n_all:
+                raise ValueError(
+                    f"critic 'central' needs observations [own ({n_obs}) | state] "
+                    f"(training.rllib_env), got {n_all} entries"
+                )
+            n_vf = n_all - n_obs
+        else:
+            if n_obs != n_all:
+                raise ValueError(f"obs_size {n_obs} differs from the observation's {n_all}")
+            n_vf = n_all
+        self.obs_size = n_obs
         n_act = int(self.action_space.shape[0])
         pi = [n_obs, *config["pi_hiddens"]]
-        vf = [n_obs, *config["vf_hiddens"]]
+        vf = [n_vf, *config["vf_hiddens"]]
         self.pi_body = _mlp(pi, activation)
         self.pi_mean = torch.nn.Linear(pi[-1], n_act)
         self.log_std = torch.nn.Parameter(torch.full((n_act,), float(config["log_std_init"])))
@@ -62,15 +91,25 @@ class ResidualPPOModule(TorchRLModule, ValueFunctionAPI):
             torch.nn.init.zeros_(self.pi_mean.weight)
             torch.nn.init.zeros_(self.pi_mean.bias)
 
+    def _policy_input(self, batch: dict) -> torch.Tensor:
+        return batch[Columns.OBS][..., : self.obs_size]
+
+    def value_input(self, batch: dict) -> torch.Tensor:
+        """What the value function reads of ``batch``: the state (``central``: the entries
+        after ``obs_size``) or the agent's observation (``local``)."""
+        obs = batch[Columns.OBS]
+        return obs[..., self.obs_size :] if self.critic == "central" else obs
+
     def _forward(self, batch: dict, **kwargs) -> dict:
-        mean = self.pi_mean(self.pi_body(batch[Columns.OBS]))  # (batch, act)
+        mean = self.pi_mean(self.pi_body(self._policy_input(batch)))  # (batch, act)
         # TorchDiagGaussian reads its inputs as [mean, log std]
         log_std = self.log_std.expand_as(mean)
         return {Columns.ACTION_DIST_INPUTS: torch.cat([mean, log_std], dim=-1)}
 
     def compute_values(self, batch: dict, embeddings=None) -> torch.Tensor:
-        return self.vf_out(self.vf_body(batch[Columns.OBS])).squeeze(-1)  # (batch,)
+        return self.vf_out(self.vf_body(self.value_input(batch))).squeeze(-1)  # (batch,)
 
     def deterministic_action(self, obs: torch.Tensor) -> torch.Tensor:
-        """The mean action of ``obs`` (batch, obs) → (batch, act), unclipped."""
-        return self.pi_mean(self.pi_body(obs))
+        """The mean action of ``obs`` (batch, obs_size) → (batch, act), unclipped: the agent's
+        own observation only, under either critic."""
+        return self.pi_mean(self.pi_body(obs[..., : self.obs_size]))

@@ -9,7 +9,7 @@
         [--set ppo.n_steps=64 --set env_kwargs.max_cycles=200 ...] [--no-progress-bar]
     python -m training.train --resume runs/NAME [--timesteps N]
     python -m training.train --backend rllib ... [--num-env-runners K] [--ray-address ADDR]
-        [--policies shared|per_agent]
+        [--policies shared|per_agent] [--critic local|central]
 
 ``--backend sb3`` (the default) is Stable-Baselines3, described here; ``--backend rllib`` is
 Ray RLlib's PPO (new API stack) on the same YAML entry, run directory layout and evaluations
@@ -151,6 +151,9 @@ class TrainArgs:
     ``rllib.num_env_runners``."""
     ray_address: str | None = None
     """RLlib: the address of a running Ray cluster to join; None starts Ray locally."""
+    critic: str | None = None
+    """RLlib: what the value function reads, ``"local"`` (the agent's observation, independent
+    PPO) or ``"central"`` (the env's ``state()``, MAPPO); None: the file's ``rllib.critic``."""
 
     def __post_init__(self) -> None:
         if self.env not in ENV_IDS:
@@ -171,6 +174,7 @@ class TrainArgs:
             "policies": self.policies,
             "num_env_runners": self.num_env_runners,
             "ray_address": self.ray_address,
+            "critic": self.critic,
         }
         if self.backend == "sb3":
             given = [k for k, v in rllib_only.items() if v is not None]
@@ -641,7 +645,9 @@ def _train_rllib(args: TrainArgs) -> dict:
         entry = load_config(args.config, args.env, args.overrides)
         num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
         env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
-        section = rllib_backend.rllib_section(entry, args.policies, args.num_env_runners)
+        section = rllib_backend.rllib_section(
+            entry, args.policies, args.num_env_runners, args.critic
+        )
     _check_env_kwargs(env_kwargs)
     device = _device(args.device)
     resolved = _resolved_config(
@@ -701,7 +707,8 @@ def resume_args(out: str | Path, timesteps: int | None = None, **changes) -> Tra
     fields = {k: saved[k] for k in ("env", "robots", "timesteps", "seed", "config", "n_envs")}
     fields["num_envs"] = saved.get("num_envs")
     fields["overrides"] = tuple(saved.get("overrides", ()))
-    for name in ("backend", "policies", "num_env_runners"):  # absent before the rllib backend
+    # absent before the rllib backend (critic: before MAPPO)
+    for name in ("backend", "policies", "num_env_runners", "critic"):
         if name in saved:
             fields[name] = saved[name]
     if timesteps is not None:
@@ -738,13 +745,21 @@ def main(argv: list[str] | None = None) -> int:
     rllib.add_argument("--policies", choices=("shared", "per_agent"), help="default: the file's")
     rllib.add_argument("--num-env-runners", type=int, help="env runners (Ray actors)")
     rllib.add_argument("--ray-address", help="join this Ray cluster (default: start Ray here)")
+    rllib.add_argument(
+        "--critic",
+        choices=("local", "central"),
+        help="value function input: local (own observation, independent PPO) or central "
+        "(the env's state(), MAPPO); default: the file's",
+    )
     args = parser.parse_args(argv)
     if args.resume is None and (args.timesteps is None or args.out is None):
         parser.error("--timesteps and --out are required (or --resume RUN)")
     if args.resume is not None and args.out is not None:
         parser.error("--resume RUN writes into RUN; leave --out out")
     if args.resume is not None:
-        given = [f for f in ("backend", "policies", "num_env_runners") if getattr(args, f)]
+        given = [
+            f for f in ("backend", "policies", "num_env_runners", "critic") if getattr(args, f)
+        ]
         if given:
             parser.error(f"--resume takes {given} from the run's config.yaml; leave them out")
     try:
@@ -776,6 +791,7 @@ def main(argv: list[str] | None = None) -> int:
                     policies=args.policies,
                     num_env_runners=args.num_env_runners,
                     ray_address=args.ray_address,
+                    critic=args.critic,
                 )
             )
     except (TrainConfigError, CheckpointError) as error:

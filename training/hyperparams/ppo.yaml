@@ -63,6 +63,10 @@ carry_v0:
   rllib:
     # shared: one module for every humanoid (as SB3's parameter sharing); per_agent: one each
     policies: shared
+    # what the value function reads (--critic): local, the agent's own observation (independent
+    # PPO); central, the env's global state() (MAPPO: qpos, qvel, object reference, time, real
+    # object mass, push), appended to each agent's observation by training/rllib_env.py
+    critic: local
     # env runners, one CPU each (--num-env-runners); 0 samples in the training process
     num_env_runners: 2
     # CPUs of a local Ray instance; null: one per env runner, at most the machine's cores
