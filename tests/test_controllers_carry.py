@@ -10,7 +10,7 @@ import coop_envs.controllers.carry as carry_module
 from baselines.evaluate import run_carry
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig, carry_basis, feet_from_hands
 from coop_envs.envs.config import EnvConfig
-from coop_envs.envs.core import CarryCore
+from coop_envs.envs.core import CarryCore, robot_readings
 from coop_envs.sim import Scene, SceneConfig, SensorReadout
 from coop_envs.sim.scene import OBJECT_BODY
 from coop_envs.spatial import wrenches_to_point
@@ -137,3 +137,28 @@ def test_feet_from_hands_wraps_the_heading_of_a_robot_facing_minus_x():
         offset = feet_from_hands(right, left, feet)
         np.testing.assert_allclose(offset[:2], [-0.3, 0.0], atol=1e-12)
         assert abs(offset[2]) < 0.02, yaws
+
+
+def test_hands_measured_through_forward_kinematics_follow_the_true_grasp_frames():
+    """The object pose of (6.83) comes from the hands' forward kinematics (encoders, IMU, the
+    planned support as anchor): calibrated on the grasp plan at the first period, it then
+    follows the simulator's grasp sites to within the base estimate's error while walking."""
+    core = CarryCore(EnvConfig(n_robots=2), duration=4.0)
+    core.reset(np.random.default_rng(3))
+    team, data, sites = core.team, core.data, core.grasp_sites.ravel()
+    positions, rotations = team.measure_hands(robot_readings(core.reading, 2))
+    np.testing.assert_allclose(positions, team.hand_positions0, atol=1e-12)
+    np.testing.assert_allclose(rotations, team.hand_rotations0, atol=1e-12)
+    worst_position = worst_angle = 0.0
+    for k in range(600):  # 3 s: the robots start walking at 2 s
+        core.control_step()
+        if k % 20:
+            continue
+        positions, rotations = team.measure_hands(robot_readings(core.reading, 2))
+        true_rotations = data.site_xmat[sites].reshape(4, 3, 3)
+        worst_position = max(worst_position, np.abs(positions - data.site_xpos[sites]).max())
+        for measured, true in zip(rotations, true_rotations, strict=True):
+            cos = (np.trace(measured.T @ true) - 1.0) / 2.0
+            worst_angle = max(worst_angle, float(np.arccos(np.clip(cos, -1.0, 1.0))))
+    assert worst_position < 4e-3, worst_position  # measured 2.1 mm (seed 3)
+    assert worst_angle < 2e-3, worst_angle  # measured 1.4e-4 rad

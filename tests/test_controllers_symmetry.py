@@ -115,7 +115,54 @@ def test_feedforward_carries_the_weight_equally_and_recomposes():
     np.testing.assert_allclose(internal, 0.0, atol=1e-9)
 
 
+def sagging_arms(object_feedback_gain, sag, steps=400, max_object_correction=(0.05, 0.1)):
+    """Arms whose servos sag by ``sag`` [m] in {W} below every reference hand: the measured
+    hand poses (forward kinematics) are the references shifted by it, the wrenches zero."""
+    positions, rotations = two_robot_grasp()
+    stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
+    config = SymmetryConfig(
+        object_feedback_gain=object_feedback_gain, max_object_correction=max_object_correction
+    )
+    law = SymmetryLaw(team_basis([2, 2], order="bottom_up"), stick, rho, 5.0, config)
+    law.reset(positions, rotations)
+    measured, ref_rot = positions + sag, rotations
+    for _ in range(steps):
+        out = law.step(np.zeros(3), np.eye(3), measured, ref_rot, np.zeros((4, 6)))
+        measured, ref_rot = out.hand_positions + sag, out.hand_rotations
+    tips = measured + np.einsum("pij,pj->pi", ref_rot, stick)
+    return tips.mean(axis=0), out
+
+
+def test_object_feedback_removes_the_sag_of_the_measured_object_pose():
+    sag = np.array([0.0, 0.002, -0.005])
+    # without the measured pose in the loop the object stays where the servos let it sag
+    object_open, out_open = sagging_arms(0.0, sag)
+    np.testing.assert_allclose(object_open, sag, atol=1e-12)
+    np.testing.assert_array_equal(out_open.object_correction, 0.0)
+    # with it, c integrates (6.83) on the measured tips: a fraction (1 − k_O)^400 of the sag is
+    # left (3.1e-4 with k_O = 0.02)
+    object_closed, out_closed = sagging_arms(0.02, sag)
+    left = 0.98**400 * np.abs(sag)
+    assert np.all(np.abs(object_closed) <= 1.01 * left + 1e-15)
+    assert np.all(np.abs(object_closed) >= 0.5 * left)  # a geometric decay, not a jump
+    np.testing.assert_allclose(out_closed.object_correction[:3], -sag, atol=2e-6)
+    np.testing.assert_allclose(out_closed.object_correction[3:], 0.0, atol=1e-12)
+
+
+def test_object_correction_is_bounded():
+    _, out = sagging_arms(0.05, np.array([0.0, 0.0, -0.5]), max_object_correction=(0.03, 0.1))
+    assert np.linalg.norm(out.object_correction[:3]) == pytest.approx(0.03, rel=1e-12)
+
+
 def test_bad_configuration_messages():
+    with pytest.raises(
+        ValueError, match=r"SymmetryConfig.object_feedback_gain must lie in \[0, 1\)"
+    ):
+        SymmetryConfig(object_feedback_gain=1.0)
+    with pytest.raises(
+        ValueError, match=r"SymmetryConfig.max_object_correction must be two finite numbers"
+    ):
+        SymmetryConfig(max_object_correction=(0.05,))
     with pytest.raises(
         ValueError, match=r"SymmetryConfig.position_gain must lie in \(0, 1\], got 0.0"
     ):

@@ -115,7 +115,9 @@ class CarryConfig:
             ``"arc"`` (of ``radius`` [m], positive turns left) or ``"waypoints"`` (``waypoints``:
             ``(x, y, ψ)`` rows in the initial object frame, joined smoothly).
         symmetry: gains of the symmetry-type law (``force_control`` is overridden by
-            ``controller``).
+            ``controller``). Default with the object pose measured through the hands' forward
+            kinematics in the loop, ``object_feedback_gain`` 0.02 per period (4 s⁻¹ at 5 ms:
+            docs/design.md, "The object pose in the loop").
         walking: each robot's walking controller. Default without the null-space posture
             regulariser: the hand tasks fix the arms, and the regulariser's pull leaks through
             the damped null space into the hands (measured: with weight 0.1, toward either the
@@ -162,7 +164,9 @@ class CarryConfig:
     path: str = "straight"
     radius: float = 3.0
     waypoints: tuple = ()
-    symmetry: SymmetryConfig = field(default_factory=SymmetryConfig)
+    symmetry: SymmetryConfig = field(
+        default_factory=lambda: SymmetryConfig(object_feedback_gain=0.02)
+    )
     walking: WalkingControllerConfig = field(
         default_factory=lambda: WalkingControllerConfig(posture_weight=0.0)
     )
@@ -326,6 +330,9 @@ class CarryController:
         )
         self.law = SymmetryLaw(self.basis, sticks, rho, self.object_mass, symmetry)
         self.law.reset(positions, rotations)
+        # the grasp frames as the arms' forward kinematics sees them (measure_hands): each hand's
+        # grasp frame is fixed in its wrist at the pose the grasp plan gives at the first period
+        self._grasp_in_fk: tuple[np.ndarray, np.ndarray] | None = None
         # the planner's reference frame sits at the mid-feet; keep its pose relative to the
         # hands' mid-point frame at the grasp (§6.4.1: targets from the hands' mid-point)
         self._feet_from_hands = [
@@ -405,6 +412,28 @@ class CarryController:
         hands = reference_pose_from_hands(right, left)
         return _planar_compose(hands, self._feet_from_hands[i])
 
+    # ------------------------------------------------------------------ measurement
+    def measure_hands(self, readings: list[RobotReading]) -> tuple[np.ndarray, np.ndarray]:
+        """The grasp frames' poses measured through each robot's forward kinematics (encoders,
+        IMU, anchored on its planned support: :meth:`WalkingController.hand_poses`), ((p, 3),
+        (p, 3, 3)) in {W}. The grasp frame's pose in the FK's wrist frame is calibrated at the
+        first call (the grasp plan against the FK of that instant), so the grasp's offset from
+        the model's nominal grasp site and the base estimate's initial error cancel."""
+        positions = np.empty((self.p, 3))
+        rotations = np.empty((self.p, 3, 3))
+        for i, walker in enumerate(self.walkers):
+            positions[2 * i : 2 * i + 2], rotations[2 * i : 2 * i + 2] = walker.hand_poses(
+                readings[i]
+            )
+        if self._grasp_in_fk is None:
+            rotations_t = np.transpose(rotations, (0, 2, 1))
+            self._grasp_in_fk = (
+                np.einsum("pij,pj->pi", rotations_t, self.hand_positions0 - positions),
+                rotations_t @ self.hand_rotations0,
+            )
+        offset, rotation = self._grasp_in_fk
+        return positions + np.einsum("pij,pj->pi", rotations, offset), rotations @ rotation
+
     # ------------------------------------------------------------------ one period
     def _check_residual(self, residual: TeamResidual | None) -> TeamResidual:
         if residual is None:
@@ -460,20 +489,20 @@ class CarryController:
         residual = self._check_residual(residual)
         # (p, 6) hand on object, in {H_j}; trusted: our own sensors' read-out
         hand_wrenches = np.concatenate([r.hand_wrench for r in readings])
+        hand_positions, hand_rotations = self.measure_hands(readings)
         t_next = self._time + self.period
         r_des = self.object_reference(t_next)
         rot_des = self.object_rotation_reference(t_next)
         if self.config.controller == "leader_follower":
             outputs, reference = self._step_leader_follower(readings, hand_wrenches, residual)
-            applied, internal = self.law.measure(reference, self.hand_rotations0, hand_wrenches)
+            applied, internal = self.law.measure(hand_positions, hand_rotations, hand_wrenches)
             internal_error = internal - self.law.internal_desired
         else:
-            ref_pos, ref_rot = self.law.hand_references
             law = self.law.step(
                 r_des,
                 rot_des,
-                ref_pos,
-                ref_rot,
+                hand_positions,
+                hand_rotations,
                 hand_wrenches,
                 internal_setpoint_offset=self._internal_offset(residual.internal_setpoint_offsets),
             )

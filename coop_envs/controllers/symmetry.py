@@ -8,7 +8,11 @@ One central law for the whole team (Fig. 6.16). Every control period:
 2. the position part (6.83)–(6.84): each virtual-stick tip of the *reference* hand poses is
    compared with the desired object pose; ``δX^AI_X = Uᵀ δX_O`` (6.82) gives the object
    displacement δX^A (the load-sharing-weighted mean of the tip errors) and the relative
-   displacements δX^I of the tips, zero while the reference sticks agree;
+   displacements δX^I of the tips, zero while the reference sticks agree. The object pose
+   *measured* through the arms' forward kinematics enters as an integral: (6.83) on the measured
+   stick tips, ``δX^A_meas = E^#ᵀ δX_O,meas``, accumulates into a correction ``c`` of the desired
+   object pose, ``c ← c + k_O δX^A_meas`` per period (``object_feedback_gain`` k_O), so the
+   object settles where it is wanted despite the servos' sag under the load;
 3. the force part (6.85): ``δX^AI_F = K_F ((F^AI)^des − F^AI)``;
 4. the hybrid law (6.86) with the selection S: by default the object's motion (the first six
    rows) under position control and every internal wrench under force control; ``S = 0`` is the
@@ -21,7 +25,10 @@ rather than re-based on the measured hand poses each period, because under stiff
 servos the servo error *is* the force; re-basing on the measured pose, as (6.88) literally reads
 with q measured, would discard it every period. The force part therefore acts as an integral
 force controller of gain K_F per control period: with a grasp stiffness k [N/m] it converges
-when ``0 < k K_F < 2`` (well damped below 1).
+when ``0 < k K_F < 2`` (well damped below 1). In the object rows, (6.88) re-based on the measured
+q gives ``q^des = q + J⁺(r^des − r(q))``, whose forward kinematics is r^des to first order: the
+same command as the integrated reference, which is why the measured pose adds information only
+through the integral ``c`` (docs/design.md, "The object pose in the loop").
 
 The law also returns the hand wrenches to feed forward, ``F_O^des = E^# F^A,des + V F^I,des``
 with E^# the load-sharing inverse (6.48) and F^A,des the object's weight (plus M a_des when
@@ -33,6 +40,7 @@ Frames: all poses in {W}. Arms are ordered robot by robot, right then left (docs
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -70,6 +78,12 @@ class SymmetryConfig:
             three numbers.
         position_gain: the fraction of the object pose error of the reference sticks corrected
             per control period, in (0, 1]; 1 is (6.83) as printed (dead-beat on the reference).
+        object_feedback_gain: k_O, the fraction of the object pose error *measured* through
+            the hands' forward kinematics ((6.83) on the measured stick tips) added per control
+            period to the correction c of the desired object pose, in [0, 1); 0 leaves the
+            measured pose out of the position loop.
+        max_object_correction: bounds on |c| [m] and on its rotation [rad] (documented clip,
+            an anti-windup: a grasp that slips or a fall must not wind c up without end).
         force_control: False selects S = 0 (position only, the ablation of Fig. 6.25).
         internal_setpoint: F^I,des per internal-wrench label, e.g. ``{"AB": (0, -20, 0, 0, 0, 0)}``
             [N, N·m] for a squeeze; labels not named are 0.
@@ -83,6 +97,8 @@ class SymmetryConfig:
     force_gain: float | tuple[float, float, float] = (3e-6, 3e-6, 1e-7)
     moment_gain: float | tuple[float, float, float] = 2.5e-6
     position_gain: float = 1.0
+    object_feedback_gain: float = 0.0
+    max_object_correction: tuple[float, float] = (0.05, 0.1)
     force_control: bool = True
     internal_setpoint: Mapping[str, Sequence[float]] = field(default_factory=dict)
     load_sharing: Sequence[float] | None = None
@@ -101,6 +117,18 @@ class SymmetryConfig:
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0.0):
                 raise ValueError(f"SymmetryConfig.{name} must be finite and ≥ 0, got {value}")
+        gain = self.object_feedback_gain
+        if not (math.isfinite(gain) and 0.0 <= gain < 1.0):
+            raise ValueError(
+                "SymmetryConfig.object_feedback_gain must lie in [0, 1) (a fraction per control "
+                f"period), got {self.object_feedback_gain}"
+            )
+        bounds = np.asarray(self.max_object_correction, dtype=float)
+        if bounds.shape != (2,) or not (np.all(np.isfinite(bounds)) and np.all(bounds >= 0.0)):
+            raise ValueError(
+                "SymmetryConfig.max_object_correction must be two finite numbers ≥ 0 "
+                f"([m], [rad]), got {self.max_object_correction!r}"
+            )
         if not 0.0 < self.position_gain <= 1.0:
             raise ValueError(
                 f"SymmetryConfig.position_gain must lie in (0, 1], got {self.position_gain}"
@@ -122,6 +150,7 @@ class SymmetryOutput(NamedTuple):
     wrench_internal: np.ndarray  # (6(p−1),) measured F^I in the basis' label order
     internal_error: np.ndarray  # (6(p−1),) F^I − F^I,des
     hand_wrench_feedforward: np.ndarray  # (p, 6) desired hand-on-object wrench, in {H_j}
+    object_correction: np.ndarray  # (6,) c added to the desired object pose [m, rad], {W}
 
 
 def grasp_sticks(hand_positions, hand_rotations, object_position, object_rotation):
@@ -191,6 +220,9 @@ class SymmetryLaw:
             p - 1,
         )
         self._force_gains = gains  # (6(p−1),)
+        self._object_rows = np.ascontiguousarray(basis.sum_inverse)  # E^# of (6.82), (6p, 6)
+        self._object_correction = np.zeros(6)
+        self._desired_at_measurement = (np.zeros(3), np.eye(3))
         self._hand_positions = np.zeros((p, 3))
         self._hand_rotations = np.tile(np.eye(3), (p, 1, 1))
         self._ready = False
@@ -200,6 +232,10 @@ class SymmetryLaw:
         p = self.p
         self._hand_positions = as_finite_array(hand_positions, (p, 3), "hand_positions").copy()
         self._hand_rotations = as_finite_array(hand_rotations, (p, 3, 3), "hand_rotations").copy()
+        tips, tip_rotations = self._tips(self._hand_positions, self._hand_rotations)
+        # the object pose the next measurement is compared with: where the grasp holds it
+        self._desired_at_measurement = (tips.mean(axis=0), tip_rotations[0].copy())
+        self._object_correction = np.zeros(6)
         self._ready = True
 
     @property
@@ -226,11 +262,27 @@ class SymmetryLaw:
         wrenches = as_finite_array(hand_wrenches, (p, 6), "hand_wrenches")
         return self._measure(positions, rotations, wrenches)
 
-    def _measure(self, positions, rotations, wrenches):
-        tips, _ = self._tips(positions, rotations)
+    def _measure(self, positions, rotations, wrenches, tips=None):
+        if tips is None:
+            tips, _ = self._tips(positions, rotations)
         centre = tips.mean(axis=0)  # the object's CoM as the hands see it
         wrench_object = wrenches_to_point(rotations, positions - centre, wrenches)  # (p, 6)
         return self.basis.split(wrench_object.ravel())
+
+    def _correct_object_pose(self, tips, tip_rotations) -> None:
+        """The integral of (6.83) on the measured stick tips: c ← c + k_O E^#ᵀ δX_O,meas,
+        against the desired pose of the instant the measurement was taken; |c| bounded."""
+        cfg = self.config
+        position_desired, rotation_desired = self._desired_at_measurement
+        error = np.empty((self.p, 6))
+        error[:, :3] = position_desired - tips
+        error[:, 3:] = so3_log_many(rotation_desired @ np.transpose(tip_rotations, (0, 2, 1)))
+        correction = self._object_correction
+        correction += cfg.object_feedback_gain * (error.ravel() @ self._object_rows)
+        for rows, bound in zip((slice(0, 3), slice(3, 6)), cfg.max_object_correction, strict=True):
+            norm = float(np.linalg.norm(correction[rows]))
+            if norm > bound:
+                correction[rows] *= bound / norm
 
     def step(
         self,
@@ -249,7 +301,9 @@ class SymmetryLaw:
             object_position_desired: r_O^des at the *next* control instant [m] (3,); tracking
                 the next instant makes the law feed the reference velocity forward.
             object_rotation_desired: R_O^des (3, 3).
-            hand_positions, hand_rotations, hand_wrenches: the measurements of :meth:`measure`.
+            hand_positions, hand_rotations, hand_wrenches: the measurements of :meth:`measure`:
+                the hand poses from the arms' forward kinematics at the instant of the wrenches,
+                the instant the previous call's desired pose was for.
             object_acceleration_desired: optional (3,) for the M a_des feed-forward [m/s²].
             internal_setpoint_offset: optional (6(p−1),) added to F^I,des for this period only
                 [N, N·m] (the learning agents' residual on the setpoint).
@@ -257,9 +311,18 @@ class SymmetryLaw:
         if not self._ready:
             raise RuntimeError("call SymmetryLaw.reset(hand_positions, hand_rotations) first")
         cfg, p = self.config, self.p
+        measured_tips, measured_tip_rotations = self._tips(hand_positions, hand_rotations)
+        applied, internal = self._measure(
+            hand_positions, hand_rotations, hand_wrenches, measured_tips
+        )
         r_des = object_position_desired
         rot_des = object_rotation_desired
-        applied, internal = self._measure(hand_positions, hand_rotations, hand_wrenches)
+        if cfg.object_feedback_gain > 0.0:
+            self._correct_object_pose(measured_tips, measured_tip_rotations)
+            self._desired_at_measurement = (r_des, rot_des)
+            correction = self._object_correction
+            r_des = r_des + correction[:3]
+            rot_des = so3_exp_many(correction[None, 3:])[0] @ rot_des
 
         tips, tip_rotations = self._tips(self._hand_positions, self._hand_rotations)
         tip_error = np.empty((p, 6))  # (6.83) per stick tip, angular part in {W}
@@ -290,6 +353,7 @@ class SymmetryLaw:
             wrench_internal=internal,
             internal_error=internal_error,
             hand_wrench_feedforward=self.feedforward(object_acceleration_desired),
+            object_correction=self._object_correction.copy(),
         )
 
     def _limit(self, sticks: np.ndarray) -> None:

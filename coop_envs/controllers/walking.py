@@ -437,6 +437,8 @@ class WalkingController:
         self._data = model.model.createData()
         self._sole_ids = [model.frame_id(n) for n in _SOLES]
         self._ft_ids = [model.frame_id(n) for n in _ANKLE_FT]
+        self._grasp_ids = [model.frame_id(C.GRASP_SITES[s]) for s in C.SIDES]
+        self._hand_data = model.model.createData()  # hand_poses' own: leaves _data as it was
         # the inverse dynamics' contact frames, and the IK's sole frames (rows right, left)
         self._hand_frames = list(model.wrench_frames([C.GRASP_SITES[s] for s in C.SIDES]))
         self._sole_frames = model.wrench_frames(_SOLES)
@@ -466,6 +468,9 @@ class WalkingController:
         self._polygon = np.zeros((0, 2))
         self.com_height = float("nan")
         self.omega = float("nan")
+        # the support the last estimate was anchored on: load shares α and planned soles
+        self._anchor_alpha = np.array([0.5, 0.5])
+        self._anchor_feet = self.initial_feet.copy()
 
     @property
     def reference_configuration(self) -> np.ndarray:
@@ -522,6 +527,37 @@ class WalkingController:
         ft_position = np.array([f.translation for f in ft]) + shift  # (2, 3)
         ft_rotation = np.array([f.rotation for f in ft])  # (2, 3, 3)
         return q, com, com_velocity, ft_position, ft_rotation
+
+    def hand_poses(self, reading) -> tuple[np.ndarray, np.ndarray]:
+        """The grasp frames' poses in {W} estimated from this robot's encoders and IMU.
+
+        The forward kinematics of step 1 of the loop, anchored (base translation) on the support
+        of the last period's estimate: its planned soles and load shares (both soles, half each,
+        before the first :meth:`step`). No simulator state: this is the pose the chapter's hybrid
+        law (6.83) reads, "from the forward kinematics of the arms".
+
+        Args:
+            reading: this robot's read-out (``joint_pos`` (28,), ``imu_quat`` (4,) w-x-y-z).
+
+        Returns:
+            ``(positions (2, 3) [m], rotations (2, 3, 3))``, rows right, left.
+        """
+        model, data = self._pin_model, self._hand_data
+        q = np.zeros(model.nq)
+        quat = reading.imu_quat
+        q[3:6] = quat[1:]
+        q[6] = quat[0]
+        q[3:7] /= np.linalg.norm(q[3:7])
+        q[7:] = reading.joint_pos
+        pin.forwardKinematics(model, data, q)
+        soles = np.array(
+            [pin.updateFramePlacement(model, data, i).translation for i in self._sole_ids]
+        )
+        target = np.column_stack([self._anchor_feet[:, :2], np.zeros(2)])
+        shift = self._anchor_alpha @ (target - soles)
+        hands = [pin.updateFramePlacement(model, data, i) for i in self._grasp_ids]
+        positions = np.array([h.translation for h in hands]) + shift
+        return positions, np.array([h.rotation for h in hands])
 
     # ------------------------------------------------------------------ setup
     def _start(self, reading, feet_plan) -> None:
@@ -728,6 +764,8 @@ class WalkingController:
         """Step 1: the CoM and its filtered velocity estimated on the planned support, the F/T
         frame poses, and the ZMP measured by the ankle F/T (:class:`ZmpEstimate`)."""
         alpha_plan, _ = split_between_feet(sample.zmp_reference, feet_plan[:, :2], single)
+        self._anchor_alpha = alpha_plan
+        self._anchor_feet = feet_plan
         _, com, com_velocity_raw, ft_position, ft_rotation = self._estimate(
             reading.joint_pos,
             reading.joint_vel,
