@@ -217,3 +217,36 @@ def test_time_to_new_swing_counts_the_committed_part_and_the_start_delay():
     # the new footstep follows the committed swing, with its own double support
     swing_end = standing + 0.7 - 0.2
     assert gait.time_to_new_swing(0.1) == pytest.approx(swing_end + 0.1, abs=2 * T)
+
+
+def test_timing_counts_down_to_each_lift_off_and_touch_down():
+    gait = WalkingPatternGenerator(FEET)
+    steps = footsteps_from_velocity(FEET, 0.2, 0.0, 6)
+    gait.set_footsteps(steps)
+    timing = gait.timing()
+    assert timing.next_footstep == steps[0]
+    lift_offs = touch_downs = 0
+    previous, previous_swing = timing, None
+    for _ in range(int(8.0 / T)):
+        sample = gait.step()
+        timing = gait.timing()
+        assert 0.0 <= timing.phase_fraction < 1.0
+        for foot in (Foot.RIGHT, Foot.LEFT):
+            # the sample after "lift-off in one period" has the foot in the air, for the first time
+            if previous.lift_off[foot] == pytest.approx(T):
+                assert sample.swing_foot == foot and previous_swing != foot
+                lift_offs += 1
+            # touch-down at 0 s is the swing's last sample, where the planner is called
+            landing = timing.touch_down[foot] == pytest.approx(0.0, abs=1e-12)
+            assert landing == (sample.touchdown and sample.swing_foot == foot)
+            touch_downs += landing
+            # between events the clocks run down one period per sample
+            if np.isfinite(previous.touch_down[foot]) and previous.touch_down[foot] > 0.0:
+                assert timing.touch_down[foot] == pytest.approx(previous.touch_down[foot] - T)
+        if sample.swing_foot is not None:
+            assert timing.next_footstep.foot == sample.swing_foot
+        previous, previous_swing = timing, sample.swing_foot
+    assert lift_offs == touch_downs == len(steps)
+    # standing at the end: nothing planned
+    assert np.all(np.isinf(timing.lift_off)) and np.all(np.isinf(timing.touch_down))
+    assert timing.next_footstep is None and timing.phase_fraction == 0.0

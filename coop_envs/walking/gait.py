@@ -28,6 +28,7 @@ Because of the commitment, the robot reacts to a new reference about one preview
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -47,7 +48,7 @@ from coop_envs.walking.footsteps import (
 from coop_envs.walking.preview import PreviewConfig, ZmpPreviewController
 from coop_envs.walking.swing import SwingConfig, swing_trajectory
 
-__all__ = ["GaitConfig", "GaitSample", "WalkingPatternGenerator"]
+__all__ = ["GaitConfig", "GaitSample", "GaitTiming", "WalkingPatternGenerator"]
 
 _PHASES = tuple(SupportPhase)
 _FEET = tuple(Foot)
@@ -117,6 +118,21 @@ class GaitSample(NamedTuple):
     feet_yaw: np.ndarray  # (2,) [rad]
     feet_yaw_rate: np.ndarray  # (2,) [rad/s]
     feet_rotation: np.ndarray  # (2, 3, 3)
+
+
+class GaitTiming(NamedTuple):
+    """Where the current sample sits in the plan (:meth:`WalkingPatternGenerator.timing`).
+
+    Times are from the current sample [s]; ``math.inf`` where the plan holds no such event (a
+    foot with no swing planned). Events inside the preview window are committed; later ones
+    may still be replanned.
+    """
+
+    phase_fraction: float  # in [0, 1): how far the current segment has run; 0 when standing
+    segment_remaining: float  # until the current segment ends (0 when standing)
+    lift_off: np.ndarray  # (2,) until each foot's next lift-off (its first sample in the air)
+    touch_down: np.ndarray  # (2,) until each foot's next touch-down (its last swing sample)
+    next_footstep: Footstep | None  # the swing in progress, else the next one planned
 
 
 class _Plan(NamedTuple):
@@ -424,6 +440,32 @@ class WalkingPatternGenerator:
         """The foot of the last swing that has touched down, None if none is remembered."""
         done = [e for e in self._entries if e.kind == "swing" and e.end <= self._k + 1]
         return done[-1].footstep.foot if done else self._last_swing
+
+    def timing(self) -> GaitTiming:
+        """The gait's timing at the current sample: phase fraction, time to each foot's next
+        lift-off and touch-down, the next footstep (:class:`GaitTiming`), read off the plan's
+        segments (nothing is simulated)."""
+        k, period = self._k, self._period
+        fraction = remaining = 0.0
+        lift_off = np.full(2, math.inf)
+        touch_down = np.full(2, math.inf)
+        next_footstep = None
+        for entry in self._entries:
+            if entry.end <= k:
+                continue
+            if entry.first <= k and remaining == 0.0 and k < entry.end:
+                fraction = (k - entry.first) / (entry.end - entry.first)
+                remaining = (entry.end - k) * period
+            if entry.kind != "swing":
+                continue
+            foot = int(entry.footstep.foot)
+            if next_footstep is None:
+                next_footstep = entry.footstep
+            if entry.first > k and lift_off[foot] == math.inf:
+                lift_off[foot] = (entry.first - k) * period
+            if touch_down[foot] == math.inf:
+                touch_down[foot] = (entry.end - 1 - k) * period
+        return GaitTiming(fraction, remaining, lift_off, touch_down, next_footstep)
 
     def zmp_window(self) -> np.ndarray:
         """(N + 1, 2) ZMP reference from the current sample on, as planned now (a view)."""
