@@ -1,5 +1,7 @@
 """The RLlib backend of training.train: a few PPO iterations on a local Ray instance (2 CPUs),
-the run directory, evaluation of the result, resuming, damaged checkpoints, bad input."""
+the run directory, evaluation of the result, resuming, damaged checkpoints, bad input; MAPPO
+(``--critic central``): the state in the observations, a critic that reads only the state, a
+run, its evaluation and its resumption."""
 
 from __future__ import annotations
 
@@ -14,11 +16,22 @@ import yaml
 ray = pytest.importorskip("ray")
 pytest.importorskip("ray.rllib")
 
+import torch  # noqa: E402
+from gymnasium.spaces import Box  # noqa: E402
+from ray.rllib.core.columns import Columns  # noqa: E402
+
 from coop_envs import cli  # noqa: E402
+from coop_envs.carry_v0 import parallel_env  # noqa: E402
 from training import evaluate  # noqa: E402
 from training.checkpoints import CheckpointError  # noqa: E402
 from training.evaluate import load_policy  # noqa: E402
-from training.rllib_backend import latest_rllib_checkpoint, verify_checkpoint  # noqa: E402
+from training.rllib_backend import (  # noqa: E402
+    _filters,
+    latest_rllib_checkpoint,
+    verify_checkpoint,
+)
+from training.rllib_env import StateObservationEnv, sizes  # noqa: E402
+from training.rllib_module import ResidualPPOModule  # noqa: E402
 from training.train import TrainArgs, TrainConfigError, evaluation_row, main, train  # noqa: E402
 
 TINY = (
@@ -166,12 +179,15 @@ def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_pat
 def test_bad_input_is_explained(tmp_path, capsys):
     with pytest.raises(TrainConfigError, match=r"apply to the rllib backend only"):
         TrainArgs(policies="shared")
+    with pytest.raises(TrainConfigError, match=r"\['critic'\] apply to the rllib backend only"):
+        TrainArgs(critic="central")
     with pytest.raises(TrainConfigError, match=r"use num_env_runners"):
         TrainArgs(backend="rllib", n_envs=2)
     base = {"backend": "rllib", "out": str(tmp_path / "bad"), "timesteps": 40}
     cases = {
         "rllib.workers=2": r"rllib section has unknown keys \['workers'\]",
         "rllib.policies=each": r"rllib.policies must be one of \['shared', 'per_agent'\]",
+        "rllib.critic=both": r"rllib.critic must be one of \['local', 'central'\]",
         "ppo.use_sde=true": r"ppo keys \['use_sde'\] have no RLlib counterpart",
         "ppo.batch_size=100000": r"ppo.batch_size 100000 exceeds the rollout",
     }
@@ -184,3 +200,134 @@ def test_bad_input_is_explained(tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(["train", "--timesteps", "8", "--out", str(tmp_path), "--policies", "shared"])
     assert "apply to the rllib backend only" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ MAPPO (critic: central)
+def test_the_state_env_appends_the_state_to_each_agents_observation():
+    kwargs = {"max_cycles": 3}
+    n_obs, n_state = sizes(kwargs)
+    plain = parallel_env(**kwargs)
+    env = StateObservationEnv(parallel_env(**kwargs))
+    assert env.get_observation_space("humanoid_0").shape == (n_obs + n_state,)
+    observations, _ = env.reset(seed=5)
+    expected, _ = plain.reset(seed=5)
+    zero = {agent: np.zeros(21, dtype=np.float32) for agent in expected}
+    for _ in range(2):  # after the reset, then after a step
+        state = env.par_env.state()
+        assert state.shape == (n_state,) and np.ptp(state) > 0
+        for agent in expected:
+            assert observations[agent].dtype == np.float32
+            np.testing.assert_array_equal(observations[agent][:n_obs], expected[agent])
+            np.testing.assert_array_equal(observations[agent][n_obs:], state)
+        observations, *_ = env.step(zero)
+        expected, *_ = plain.step(zero)
+
+
+def _module(critic: str, n_obs: int = 6, n_state: int = 4) -> ResidualPPOModule:
+    n_all = n_obs + n_state if critic == "central" else n_obs
+    return ResidualPPOModule(
+        observation_space=Box(-np.inf, np.inf, (n_all,), np.float32),
+        action_space=Box(-1.0, 1.0, (3,), np.float32),
+        model_config={
+            "pi_hiddens": [8],
+            "vf_hiddens": [8],
+            "activation": "Tanh",
+            "log_std_init": 0.0,
+            "zero_init_action": False,
+            "critic": critic,
+            "obs_size": n_obs,
+        },
+    )
+
+
+def test_the_central_critic_reads_the_state_and_the_policy_the_observation():
+    torch.manual_seed(0)
+    module = _module("central")
+    x = torch.randn(5, 10)
+    new_state, new_obs = x.clone(), x.clone()
+    new_state[:, 6:] += 1.0  # only the state changes
+    new_obs[:, :6] += 1.0  # only the agent's observation changes
+
+    def value(batch):
+        return module.compute_values({Columns.OBS: batch})
+
+    def action(batch):
+        return module.forward_inference({Columns.OBS: batch})[Columns.ACTION_DIST_INPUTS]
+
+    assert not torch.allclose(value(new_state), value(x))
+    torch.testing.assert_close(value(new_obs), value(x))
+    torch.testing.assert_close(action(new_state), action(x))
+    assert not torch.allclose(action(new_obs), action(x))
+    # the evaluation's mean action takes the agent's observation alone
+    torch.testing.assert_close(module.deterministic_action(x[:, :6]), action(x)[:, :3])
+    # independent PPO: the value function reads the agent's observation
+    local = _module("local")
+    y = torch.randn(5, 6)
+    assert not torch.allclose(
+        local.compute_values({Columns.OBS: y + 1.0}), local.compute_values({Columns.OBS: y})
+    )
+    with pytest.raises(ValueError, match=r"critic 'central' needs observations"):
+        _module("central", n_obs=6, n_state=0)
+
+
+@pytest.fixture(scope="module")
+def mappo_run(local_ray, tmp_path_factory):
+    out = tmp_path_factory.mktemp("mappo_run")
+    assert main(_argv(out, 80, 1, "--critic", "central")) == 0
+    return out
+
+
+def test_mappo_trains_and_evaluates_on_the_policy_alone(mappo_run, tmp_path, capsys):
+    config = yaml.safe_load((mappo_run / "config.yaml").read_text())
+    assert config["rllib"]["critic"] == "central" and config["args"]["critic"] == "central"
+    assert json.loads((mappo_run / "summary.json").read_text())["critic"] == "central"
+    evaluations = json.loads((mappo_run / "evaluations.json").read_text())
+    assert [e["timesteps"] for e in evaluations] == [0, 40, 80]
+    act, _ = load_policy(mappo_run)
+    module = act.modules["shared"]
+    n_obs, n_state = sizes(config["env_kwargs"])
+    assert module.critic == "central" and module.observation_space.shape == (n_obs + n_state,)
+    # the policy sees the agent's observation through the first n_obs entries of the filter
+    env = parallel_env(**config["env_kwargs"])
+    observations, _ = env.reset(seed=11)
+    obs = np.stack(list(observations.values()))
+    full = np.concatenate([obs, np.stack([env.state()] * 2)], axis=1)
+    with (mappo_run / "model/env_runner/env_to_module_connector/MeanStdFilter/state.pkl").open(
+        "rb"
+    ) as f:
+        connector = {"MeanStdFilter": pickle.load(f)}
+    whole = _filters(connector, {a: n_obs + n_state for a in act.mapping})
+    for i, agent in enumerate(act.mapping):
+        assert act.filters[agent].shape == (n_obs,)
+        own = act.filters[agent].running_stats
+        np.testing.assert_array_equal(own.mean, whole[agent].running_stats.mean[:n_obs])
+        np.testing.assert_array_equal(own.std, whole[agent].running_stats.std[:n_obs])
+        np.testing.assert_array_equal(
+            act.filters[agent](obs[i], update=False),
+            whole[agent](full[i], update=False)[:n_obs],
+        )
+        x = torch.as_tensor(whole[agent](full[i], update=False), dtype=torch.float32)[None]
+        mean = module.forward_inference({Columns.OBS: x})[Columns.ACTION_DIST_INPUTS][0, :21]
+        np.testing.assert_allclose(act(obs)[i], np.clip(mean.numpy(), -1, 1), atol=1e-6)
+    path = tmp_path / "eval.json"
+    argv = ["--model", str(mappo_run), "--episodes", "1", "--json", str(path), "--max-cycles", "5"]
+    assert evaluate.main(argv) == 0
+    assert "zero_residual" in capsys.readouterr().out
+
+
+def test_mappo_resumes_with_its_critic(mappo_run, tmp_path, capsys):
+    killed = tmp_path / "killed"
+    shutil.copytree(mappo_run, killed)
+    shutil.rmtree(killed / "model")
+    shutil.rmtree(killed / "checkpoints" / "rllib_80_steps")
+    evaluations = json.loads((killed / "evaluations.json").read_text())
+    (killed / "evaluations.json").write_text(json.dumps(evaluations[:2]))
+    with pytest.raises(SystemExit):
+        main(["--resume", str(killed), "--critic", "local"])
+    assert "--resume takes ['critic'] from the run's config.yaml" in capsys.readouterr().err
+    assert main(["--resume", str(killed)]) == 0
+    summary = json.loads((killed / "summary.json").read_text())
+    assert summary["resumed_from"] == 40 and summary["agent_steps"] == 80
+    assert summary["critic"] == "central"
+    act, _ = load_policy(killed)
+    assert act.modules["shared"].critic == "central"
