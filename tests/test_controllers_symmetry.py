@@ -1,8 +1,11 @@
 """Tests of the symmetry-type hybrid law on a grasp modelled by linear springs."""
 
+import math
+
 import numpy as np
 import pytest
 
+from coop_envs.controllers.carry import FOUR_ROBOT_LABEL_GAIN_SCALE, CarryConfig
 from coop_envs.controllers.symmetry import SymmetryConfig, SymmetryLaw, grasp_sticks
 from coop_envs.cooperation import team_basis
 from coop_envs.spatial import so3_exp, wrenches_to_point
@@ -154,7 +157,87 @@ def test_object_correction_is_bounded():
     assert np.linalg.norm(out.object_correction[:3]) == pytest.approx(0.03, rel=1e-12)
 
 
+def two_robot_law(**options):
+    positions, rotations = two_robot_grasp()
+    stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
+    basis = team_basis([2, 2], order="bottom_up")
+    law = SymmetryLaw(basis, stick, rho, 5.0, SymmetryConfig(force_gain=1e-6, **options))
+    law.reset(positions, rotations)
+    return law, basis, positions, rotations
+
+
+def test_wrench_filter_is_a_first_order_low_pass_of_its_time_constant():
+    tau, period = 0.02, 0.005
+    law, *_ = two_robot_law(wrench_filter=tau, period=period)
+    step = np.random.default_rng(1).normal(size=(4, 6))
+    law.filter_wrenches(np.zeros((4, 6)))  # the first sample starts the filter
+    for n in range(1, 9):
+        np.testing.assert_allclose(
+            law.filter_wrenches(step), step * (1.0 - math.exp(-n * period / tau)), rtol=1e-12
+        )
+    raw, *_ = two_robot_law()
+    assert raw.filter_wrenches(step) is step  # off: the reading itself
+
+
+def test_the_law_measures_the_filtered_wrenches():
+    law, _, positions, rotations = two_robot_law(wrench_filter=0.01)
+    raw, *_ = two_robot_law()
+    wrench = np.random.default_rng(2).normal(size=(4, 6))
+    law.step(np.zeros(3), np.eye(3), positions, rotations, np.zeros((4, 6)))
+    out = law.step(np.zeros(3), np.eye(3), positions, rotations, wrench)
+    _, internal = raw.measure(positions, rotations, wrench * (1.0 - math.exp(-0.5)))
+    np.testing.assert_allclose(out.wrench_internal, internal, atol=1e-12)
+
+
+def test_label_gain_scale_scales_that_labels_force_correction_only():
+    """One period with a 10 N internal-force error along x of every label: the reference
+    sticks' relative displacement of AB is 3 times the unscaled one, the others equal."""
+    outputs = {}
+    for name, scale in (("scaled", {"AB": 3.0}), ("plain", {})):
+        law, basis, positions, rotations = two_robot_law(label_gain_scale=scale)
+        wrenches = np.zeros((4, 6))
+        # hand-on-object forces whose internal part is 10 N along x of each label
+        internal = np.zeros(6 * 3)
+        internal[0::6] = 10.0
+        applied = np.zeros(6)
+        wrench_o = basis.compose(applied, internal).reshape(4, 6)
+        rot_t = np.transpose(rotations, (0, 2, 1))
+        wrenches[:, :3] = np.einsum("pij,pj->pi", rot_t, wrench_o[:, :3])
+        moment_o = wrench_o[:, 3:] - np.cross(positions, wrench_o[:, :3])
+        wrenches[:, 3:] = np.einsum("pij,pj->pi", rot_t, moment_o)
+        out = law.step(np.zeros(3), np.eye(3), positions, rotations, wrenches)
+        np.testing.assert_allclose(out.wrench_internal, internal, atol=1e-9)
+        tips = out.hand_positions + np.einsum("pij,pj->pi", out.hand_rotations, law.stick_hand)
+        displacement = np.zeros((4, 6))
+        displacement[:, :3] = tips  # O at the origin: the tips' displacement from the grasp
+        outputs[name] = basis.displacement_ai(displacement.ravel())[6:].reshape(3, 6)
+    ab = team_basis([2, 2], order="bottom_up").index("AB")
+    np.testing.assert_allclose(outputs["plain"][:, 0], -1e-5, rtol=1e-6)
+    np.testing.assert_allclose(outputs["scaled"][ab, 0], 3.0 * outputs["plain"][ab, 0], rtol=1e-9)
+    others = [j for j in range(3) if j != ab]
+    np.testing.assert_allclose(outputs["scaled"][others], outputs["plain"][others], atol=1e-15)
+
+
+def test_team_default_of_the_symmetry_law():
+    two, four = CarryConfig().symmetry_for(2), CarryConfig().symmetry_for(4)
+    assert two.object_feedback_gain == four.object_feedback_gain == 0.02
+    assert two.wrench_filter == 0.0 and not two.label_gain_scale
+    assert four.wrench_filter == 0.01 and four.label_gain_scale == FOUR_ROBOT_LABEL_GAIN_SCALE
+    own = SymmetryConfig(force_gain=1e-6)
+    assert CarryConfig(symmetry=own).symmetry_for(4) is own
+    with pytest.raises(TypeError, match="symmetry must be a SymmetryConfig or None"):
+        CarryConfig(symmetry={"force_gain": 1e-6})
+
+
 def test_bad_configuration_messages():
+    with pytest.raises(ValueError, match=r"SymmetryConfig\.wrench_filter must be finite and ≥ 0"):
+        SymmetryConfig(wrench_filter=-0.01)
+    with pytest.raises(ValueError, match=r"label_gain_scale\['AB'\] must be one or six"):
+        SymmetryConfig(label_gain_scale={"AB": (1.0, 2.0)})
+    with pytest.raises(ValueError, match=r"label_gain_scale names unknown internal wrenches"):
+        two_robot_law(label_gain_scale={"XY": 2.0})
+    with pytest.raises(ValueError, match=r"SymmetryConfig\.period must be a positive time"):
+        SymmetryConfig(period=0.0)
     with pytest.raises(
         ValueError, match=r"SymmetryConfig.object_feedback_gain must lie in \[0, 1\)"
     ):

@@ -55,6 +55,7 @@ from coop_envs.walking.planner import reference_pose_from_hands
 
 __all__ = [
     "CONTROLLERS",
+    "FOUR_ROBOT_LABEL_GAIN_SCALE",
     "CarryConfig",
     "CarryController",
     "CarryDiagnostics",
@@ -65,6 +66,12 @@ __all__ = [
 ]
 
 CONTROLLERS = ("symmetry", "position_only", "leader_follower")
+
+FOUR_ROBOT_LABEL_GAIN_SCALE = {
+    label: (1.0, 3.0 if label == "(AB)(CD)" else 4.0, 1.0, 1.0, 1.0, 1.0)
+    for label in ("(AB)(CD)", "AB", "CD", "12", "34", "56", "78")
+}
+"""The four-humanoid team's factors on K_F per label (:meth:`CarryConfig.symmetry_for`)."""
 
 
 class RobotReading(NamedTuple):
@@ -115,9 +122,8 @@ class CarryConfig:
             ``"arc"`` (of ``radius`` [m], positive turns left) or ``"waypoints"`` (``waypoints``:
             ``(x, y, ψ)`` rows in the initial object frame, joined smoothly).
         symmetry: gains of the symmetry-type law (``force_control`` is overridden by
-            ``controller``). Default with the object pose measured through the hands' forward
-            kinematics in the loop, ``object_feedback_gain`` 0.02 per period (4 s⁻¹ at 5 ms:
-            docs/design.md, "The object pose in the loop").
+            ``controller``, ``period`` by the control period); None (default) takes the
+            team's default, :meth:`symmetry_for`.
         walking: each robot's walking controller. Default without the null-space posture
             regulariser: the hand tasks fix the arms, and the regulariser's pull leaks through
             the damped null space into the hands (measured: with weight 0.1, toward either the
@@ -164,9 +170,7 @@ class CarryConfig:
     path: str = "straight"
     radius: float = 3.0
     waypoints: tuple = ()
-    symmetry: SymmetryConfig = field(
-        default_factory=lambda: SymmetryConfig(object_feedback_gain=0.02)
-    )
+    symmetry: SymmetryConfig | None = None
     walking: WalkingControllerConfig = field(
         default_factory=lambda: WalkingControllerConfig(posture_weight=0.0)
     )
@@ -190,6 +194,11 @@ class CarryConfig:
             )
         if not (math.isfinite(self.speed) and abs(self.speed) <= 0.5):
             raise ValueError(f"speed must be a finite |v| ≤ 0.5 m/s, got {self.speed}")
+        if self.symmetry is not None and not isinstance(self.symmetry, SymmetryConfig):
+            raise TypeError(
+                f"symmetry must be a SymmetryConfig or None (the team default), got "
+                f"{type(self.symmetry).__name__}"
+            )
         if self.footsteps not in ("path", "planner"):
             raise ValueError(f"footsteps must be 'path' or 'planner', got {self.footsteps!r}")
         if not (math.isfinite(self.start_time) and self.start_time >= 0.0):
@@ -208,6 +217,23 @@ class CarryConfig:
                 f"path={self.path!r} needs footsteps='planner'"
             )
         self.make_path()  # checks radius / waypoints
+
+    def symmetry_for(self, n_robots: int) -> SymmetryConfig:
+        """The symmetry-type law's configuration for a team of ``n_robots``: :attr:`symmetry`
+        when given, else the default. Every team: the object pose measured through the hands'
+        forward kinematics in the loop (``object_feedback_gain`` 0.02 per period, 4 s⁻¹ at
+        5 ms; docs/design.md, "The object pose in the loop"). Four humanoids also: the F/T
+        low-pass at 10 ms and the lateral (y) force gains raised ×3 on (AB)(CD) and ×4 on
+        every other label (docs/design.md, "Four humanoids: the levers measured")."""
+        if self.symmetry is not None:
+            return self.symmetry
+        if n_robots == 4:
+            return SymmetryConfig(
+                object_feedback_gain=0.02,
+                wrench_filter=0.01,
+                label_gain_scale=FOUR_ROBOT_LABEL_GAIN_SCALE,
+            )
+        return SymmetryConfig(object_feedback_gain=0.02)
 
     def make_path(self):
         """The object's reference path (:func:`~coop_envs.cooperation.path.make_path`)."""
@@ -325,8 +351,8 @@ class CarryController:
         self.hand_positions0 = positions.copy()
         self.hand_rotations0 = rotations.copy()
         sticks, rho = grasp_sticks(positions, rotations, self.object_position0, object_rotation)
-        symmetry = SymmetryConfig(
-            **{**cfg.symmetry.__dict__, "force_control": cfg.controller == "symmetry"}
+        symmetry = replace(
+            cfg.symmetry_for(n), force_control=cfg.controller == "symmetry", period=self.period
         )
         self.law = SymmetryLaw(self.basis, sticks, rho, self.object_mass, symmetry)
         self.law.reset(positions, rotations)

@@ -2,9 +2,10 @@
 
 One central law for the whole team (Fig. 6.16). Every control period:
 
-1. the measured hand wrenches F_Hj (hand on object, in {H_j}) are mapped to the object's CoM
-   O in {W}, (6.38), and split with the team's basis into the applied wrench F^A and the
-   internal wrenches F^I, (6.65);
+1. the measured hand wrenches F_Hj (hand on object, in {H_j}; optionally low-passed,
+   ``wrench_filter``) are mapped to the object's CoM O in {W} with the measured hand poses,
+   (6.38), and split with the team's basis into the applied wrench F^A and the internal
+   wrenches F^I, (6.65);
 2. the position part (6.83)–(6.84): each virtual-stick tip of the *reference* hand poses is
    compared with the desired object pose; ``δX^AI_X = Uᵀ δX_O`` (6.82) gives the object
    displacement δX^A (the load-sharing-weighted mean of the tip errors) and the relative
@@ -92,6 +93,16 @@ class SymmetryConfig:
             period [m]; larger force-driven corrections are scaled down to it (documented clip,
             against a single bad F/T sample throwing the arms).
         max_step_rotation: the same for the rotation [rad].
+        wrench_filter: time constant τ [s] of a first-order low-pass on the measured hand
+            wrenches before (6.38), ``F̂ ← F̂ + (1 − e^{−T/τ}) (F − F̂)``; 0 filters nothing
+            (the chapter reads the raw F/T). It damps the integral law's Nyquist-rate mode,
+            which lets ``label_gain_scale`` raise gains that are unstable on the raw reading.
+        label_gain_scale: per internal-wrench label, a factor on K_F of its rows: one number,
+            or six (force x, y, z; moment x, y, z in {W}); labels not named keep 1. (6.85)
+            asks for "a diagonal gain matrix" without a rule for its entries; each label's
+            grasp stiffness differs (docs/design.md, "Four humanoids: the levers measured").
+        period: the control period T [s] of the wrench filter; the team controller sets it to
+            its own period.
     """
 
     force_gain: float | tuple[float, float, float] = (3e-6, 3e-6, 1e-7)
@@ -104,6 +115,9 @@ class SymmetryConfig:
     load_sharing: Sequence[float] | None = None
     max_step_translation: float = 2e-3
     max_step_rotation: float = 1e-2
+    wrench_filter: float = 0.0
+    label_gain_scale: Mapping[str, float | Sequence[float]] = field(default_factory=dict)
+    period: float = 0.005
 
     def __post_init__(self) -> None:
         for name in ("force_gain", "moment_gain"):
@@ -113,7 +127,7 @@ class SymmetryConfig:
                     f"SymmetryConfig.{name} must be one or three finite numbers ≥ 0 (x, y, z in "
                     f"{{W}}), got {getattr(self, name)}"
                 )
-        for name in ("max_step_translation", "max_step_rotation"):
+        for name in ("max_step_translation", "max_step_rotation", "wrench_filter"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0.0):
                 raise ValueError(f"SymmetryConfig.{name} must be finite and ≥ 0, got {value}")
@@ -133,6 +147,19 @@ class SymmetryConfig:
             raise ValueError(
                 f"SymmetryConfig.position_gain must lie in (0, 1], got {self.position_gain}"
             )
+        if not (math.isfinite(self.period) and self.period > 0.0):
+            raise ValueError(
+                f"SymmetryConfig.period must be a positive time [s], got {self.period}"
+            )
+        for label, scale in self.label_gain_scale.items():
+            value = np.asarray(scale, dtype=float)
+            if value.shape not in ((), (6,)) or not (
+                np.all(np.isfinite(value)) and np.all(value >= 0.0)
+            ):
+                raise ValueError(
+                    f"SymmetryConfig.label_gain_scale[{label!r}] must be one or six finite "
+                    f"numbers ≥ 0 (force x, y, z; moment x, y, z), got {scale!r}"
+                )
         for label, wrench in self.internal_setpoint.items():
             if np.shape(wrench) != (6,) or not np.all(np.isfinite(wrench)):
                 raise ValueError(
@@ -200,12 +227,13 @@ class SymmetryLaw:
             raise ValueError(f"object_mass must be positive, got {object_mass}")
         self.object_mass = float(object_mass)
         cfg = self.config
-        unknown = sorted(set(cfg.internal_setpoint) - set(basis.labels))
-        if unknown:
-            raise ValueError(
-                f"internal_setpoint names unknown internal wrenches {unknown}; "
-                f"this team has {list(basis.labels)}"
-            )
+        for name in ("internal_setpoint", "label_gain_scale"):
+            unknown = sorted(set(getattr(cfg, name)) - set(basis.labels))
+            if unknown:
+                raise ValueError(
+                    f"{name} names unknown internal wrenches {unknown}; "
+                    f"this team has {list(basis.labels)}"
+                )
         weights = np.full(p, 1.0 / p) if cfg.load_sharing is None else cfg.load_sharing
         self.load_sharing = load_sharing_inverse(weights)  # (6p, 6), validates the weights
         internal_des = np.zeros((p - 1, 6))
@@ -219,7 +247,14 @@ class SymmetryLaw:
             ],
             p - 1,
         )
-        self._force_gains = gains  # (6(p−1),)
+        scale = np.ones((p - 1, 6))
+        for label, value in cfg.label_gain_scale.items():
+            scale[basis.index(label)] = np.broadcast_to(np.asarray(value, dtype=float), (6,))
+        self._force_gains = gains * scale.ravel()  # (6(p−1),)
+        self._filter_blend = (
+            1.0 - math.exp(-cfg.period / cfg.wrench_filter) if cfg.wrench_filter > 0.0 else 1.0
+        )
+        self._filtered_wrenches: np.ndarray | None = None
         self._object_rows = np.ascontiguousarray(basis.sum_inverse)  # E^# of (6.82), (6p, 6)
         self._object_correction = np.zeros(6)
         self._desired_at_measurement = (np.zeros(3), np.eye(3))
@@ -236,12 +271,27 @@ class SymmetryLaw:
         # the object pose the next measurement is compared with: where the grasp holds it
         self._desired_at_measurement = (tips.mean(axis=0), tip_rotations[0].copy())
         self._object_correction = np.zeros(6)
+        self._filtered_wrenches = None
         self._ready = True
 
     @property
     def hand_references(self) -> tuple[np.ndarray, np.ndarray]:
         """The current reference hand poses ((p, 3), (p, 3, 3)), copies."""
         return self._hand_positions.copy(), self._hand_rotations.copy()
+
+    def filter_wrenches(self, hand_wrenches) -> np.ndarray:
+        """The low-pass of ``wrench_filter`` on the hand wrenches (p, 6), advanced one period;
+        the input itself when the filter is off. The first sample after :meth:`reset` starts
+        the filter."""
+        if self.config.wrench_filter <= 0.0:
+            return hand_wrenches
+        if self._filtered_wrenches is None:
+            self._filtered_wrenches = np.array(hand_wrenches, dtype=float)
+        else:
+            self._filtered_wrenches += self._filter_blend * (
+                hand_wrenches - self._filtered_wrenches
+            )
+        return self._filtered_wrenches.copy()
 
     def _tips(self, positions, rotations):
         """Virtual-stick tips r_Oj = r_Hj + R_Hj ^H r and their frames R_Oj (§6.3.2)."""
@@ -313,7 +363,7 @@ class SymmetryLaw:
         cfg, p = self.config, self.p
         measured_tips, measured_tip_rotations = self._tips(hand_positions, hand_rotations)
         applied, internal = self._measure(
-            hand_positions, hand_rotations, hand_wrenches, measured_tips
+            hand_positions, hand_rotations, self.filter_wrenches(hand_wrenches), measured_tips
         )
         r_des = object_position_desired
         rot_des = object_rotation_desired
