@@ -227,13 +227,12 @@ class CarryConfig:
         every other label (docs/design.md, "Four humanoids: the levers measured")."""
         if self.symmetry is not None:
             return self.symmetry
-        if n_robots == 4:
-            return SymmetryConfig(
-                object_feedback_gain=0.02,
-                wrench_filter=0.01,
-                label_gain_scale=FOUR_ROBOT_LABEL_GAIN_SCALE,
-            )
-        return SymmetryConfig(object_feedback_gain=0.02)
+        four = (
+            {"wrench_filter": 0.01, "label_gain_scale": FOUR_ROBOT_LABEL_GAIN_SCALE}
+            if n_robots == 4
+            else {}
+        )
+        return SymmetryConfig(object_feedback_gain=0.02, **four)
 
     def make_path(self):
         """The object's reference path (:func:`~coop_envs.cooperation.path.make_path`)."""

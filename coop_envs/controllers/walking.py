@@ -492,15 +492,28 @@ class WalkingController:
         return self._polygon
 
     # ------------------------------------------------------------------ state estimation
-    def _estimate(self, joint_pos, joint_vel, imu_quat, imu_gyro, alpha, feet_plan):
-        """Configuration, CoM and CoM velocity from encoders + IMU, anchored on the feet."""
-        model, data = self._pin_model, self._data
-        q = np.empty(model.nq)
+    def _unanchored_configuration(self, joint_pos, imu_quat) -> np.ndarray:
+        """q from the encoders and the IMU orientation, base translation 0 (before the
+        anchoring on the feet, :meth:`_anchor_shift`)."""
+        q = np.empty(self._pin_model.nq)
         q[:3] = 0.0
         q[3:6] = imu_quat[1:]
         q[6] = imu_quat[0]
         q[3:7] /= np.linalg.norm(q[3:7])
         q[7:] = joint_pos
+        return q
+
+    @staticmethod
+    def _anchor_shift(soles, alpha, feet_plan) -> np.ndarray:
+        """(3,) base translation in {W} that puts the soles' FK positions (2, 3) where they
+        were planned, weighted by the load shares α: ``Σ_k α_k (p_k^plan − p_k^FK)``."""
+        target = np.column_stack([feet_plan[:, :2], np.zeros(2)])
+        return alpha @ (target - soles)
+
+    def _estimate(self, joint_pos, joint_vel, imu_quat, imu_gyro, alpha, feet_plan):
+        """Configuration, CoM and CoM velocity from encoders + IMU, anchored on the feet."""
+        model, data = self._pin_model, self._data
+        q = self._unanchored_configuration(joint_pos, imu_quat)
         v = np.empty(model.nv)
         v[:3] = 0.0
         v[3:6] = imu_gyro  # the IMU frame is the waist frame
@@ -509,8 +522,7 @@ class WalkingController:
         pin.updateFramePlacements(model, data)
         pin.centerOfMass(model, data, q, v, False)
         soles = np.array([data.oMf[i].translation for i in self._sole_ids])  # (2, 3)
-        target = np.column_stack([feet_plan[:, :2], np.zeros(2)])
-        shift = alpha @ (target - soles)  # (3,) base translation in {W}
+        shift = self._anchor_shift(soles, alpha, feet_plan)
         # base linear velocity (in the base frame, Pinocchio's v) cancelling the anchor's velocity
         rotation = data.oMi[1].rotation
         anchor_velocity = np.zeros(3)
@@ -543,18 +555,12 @@ class WalkingController:
             ``(positions (2, 3) [m], rotations (2, 3, 3))``, rows right, left.
         """
         model, data = self._pin_model, self._hand_data
-        q = np.zeros(model.nq)
-        quat = reading.imu_quat
-        q[3:6] = quat[1:]
-        q[6] = quat[0]
-        q[3:7] /= np.linalg.norm(q[3:7])
-        q[7:] = reading.joint_pos
+        q = self._unanchored_configuration(reading.joint_pos, reading.imu_quat)
         pin.forwardKinematics(model, data, q)
         soles = np.array(
             [pin.updateFramePlacement(model, data, i).translation for i in self._sole_ids]
         )
-        target = np.column_stack([self._anchor_feet[:, :2], np.zeros(2)])
-        shift = self._anchor_alpha @ (target - soles)
+        shift = self._anchor_shift(soles, self._anchor_alpha, self._anchor_feet)
         hands = [pin.updateFramePlacement(model, data, i) for i in self._grasp_ids]
         positions = np.array([h.translation for h in hands]) + shift
         return positions, np.array([h.rotation for h in hands])

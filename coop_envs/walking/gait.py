@@ -453,7 +453,7 @@ class WalkingPatternGenerator:
         for entry in self._entries:
             if entry.end <= k:
                 continue
-            if entry.first <= k and remaining == 0.0 and k < entry.end:
+            if entry.first <= k and remaining == 0.0:  # the segment under way
                 fraction = (k - entry.first) / (entry.end - entry.first)
                 remaining = (entry.end - k) * period
             if entry.kind != "swing":
