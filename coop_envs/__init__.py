@@ -16,7 +16,7 @@ def _register() -> None:
         import gymnasium
     except ImportError:  # pragma: no cover - gymnasium is a dependency
         return
-    for env_id, n_robots in (("coop_envs/CoopCarry-v0", 2), ("coop_envs/CoopCarry4-v0", 4)):
+    for env_id, n_robots in (("coop_envs/CoopCarry-v1", 2), ("coop_envs/CoopCarry4-v1", 4)):
         if env_id not in gymnasium.registry:
             gymnasium.register(
                 id=env_id,

@@ -5,7 +5,7 @@
     python -m coop_envs.soak [--steps 100000] [--robots 2 4] [--hand-scales 1 40]
         [--max-cycles 50] [--seed 0] [--json PATH]
 
-For each team size and each hand-bound scale, ``--steps`` decision steps of ``carry_v0`` with
+For each team size and each hand-bound scale, ``--steps`` decision steps of ``carry_v1`` with
 seeded uniform random actions in [−1, 1] (each episode reset with the next seed). A scale k
 multiplies the default hand-residual bounds (:class:`~coop_envs.envs.config.EnvConfig`
 ``hand_position_bound``, ``hand_rotation_bound``) by k: at 40 the hands are thrown against the

@@ -218,6 +218,39 @@ def test_label_gain_scale_scales_that_labels_force_correction_only():
     np.testing.assert_allclose(outputs["scaled"][others], outputs["plain"][others], atol=1e-15)
 
 
+def test_force_gain_factors_scale_one_period_of_the_force_correction():
+    """The agents' gain residual: factors per label for one period act as label_gain_scale
+    would, and the next period without them is the plain law again."""
+
+    def internal_rows(law, basis, positions, rotations, factors):
+        internal = np.zeros(6 * 3)
+        internal[0::6] = 10.0
+        wrench_o = basis.compose(np.zeros(6), internal).reshape(4, 6)
+        rot_t = np.transpose(rotations, (0, 2, 1))
+        wrenches = np.zeros((4, 6))
+        wrenches[:, :3] = np.einsum("pij,pj->pi", rot_t, wrench_o[:, :3])
+        moment_o = wrench_o[:, 3:] - np.cross(positions, wrench_o[:, :3])
+        wrenches[:, 3:] = np.einsum("pij,pj->pi", rot_t, moment_o)
+        before = law.hand_references
+        out = law.step(
+            np.zeros(3), np.eye(3), positions, rotations, wrenches, force_gain_factors=factors
+        )
+        tips = out.hand_positions + np.einsum("pij,pj->pi", out.hand_rotations, law.stick_hand)
+        tips0 = before[0] + np.einsum("pij,pj->pi", before[1], law.stick_hand)
+        displacement = np.zeros((4, 6))
+        displacement[:, :3] = tips - tips0
+        return basis.displacement_ai(displacement.ravel())[6:].reshape(3, 6)
+
+    law, basis, positions, rotations = two_robot_law()
+    plain = internal_rows(law, basis, positions, rotations, None)
+    law, basis, positions, rotations = two_robot_law()
+    factors = np.array([1.0, 0.5, 1.5])
+    scaled = internal_rows(law, basis, positions, rotations, factors)
+    np.testing.assert_allclose(scaled[:, 0], factors * plain[:, 0], rtol=1e-9)
+    again = internal_rows(law, basis, positions, rotations, None)
+    np.testing.assert_allclose(again[:, 0], plain[:, 0], rtol=1e-6)
+
+
 def test_team_default_of_the_symmetry_law():
     two, four = CarryConfig().symmetry_for(2), CarryConfig().symmetry_for(4)
     assert two.object_feedback_gain == four.object_feedback_gain == 0.02

@@ -26,7 +26,7 @@ def _single_run(seed: int, actions: np.ndarray):
 @pytest.mark.parametrize("threads", [1, 2])
 def test_team_b_follows_the_single_env_reset_with_its_seed(threads):
     B, steps = 3, 4
-    actions = np.random.default_rng(5).uniform(-1, 1, (steps, B, 2, 21))
+    actions = np.random.default_rng(5).uniform(-1, 1, (steps, B, 2, 22))
     batch = CarryBatch(EnvConfig(**FAST), B, threads=threads)
     first = batch.reset(seeds=[10, 11, 12])
     observations, rewards = [first], []
@@ -46,20 +46,20 @@ def test_stepping_a_subset_leaves_the_others_untouched():
     batch = CarryBatch(EnvConfig(**FAST), 2)
     batch.reset(seeds=[0, 1])
     time_before = batch.cores[1].time
-    out = batch.step(np.zeros((1, 2, 21)), teams=[0])
-    assert out.observations.shape[0] == 1 and out.times[0] == pytest.approx(0.01)
+    out = batch.step(np.zeros((1, 2, 22)), teams=[0])
+    assert out.observations.shape[0] == 1 and out.times[0] == pytest.approx(0.3 + 0.01)
     assert batch.cores[1].time == time_before and batch.cycles.tolist() == [1, 0]
 
 
 def test_truncation_and_early_termination_per_team():
     batch = CarryBatch(EnvConfig(decision_period=0.01, max_cycles=2), 2)
     batch.reset(seeds=[0, 1])
-    batch.step(np.zeros((2, 2, 21)))
-    out = batch.step(np.zeros((2, 2, 21)))
+    batch.step(np.zeros((2, 2, 22)))
+    out = batch.step(np.zeros((2, 2, 22)))
     assert out.truncated.tolist() == [True, True] and not out.terminated.any()
     overloaded = CarryBatch(EnvConfig(decision_period=0.02, max_internal_force=1e-3), 2)
     overloaded.reset(seeds=[0, 1])
-    out = overloaded.step(np.zeros((2, 2, 21)))
+    out = overloaded.step(np.zeros((2, 2, 22)))
     assert out.terminated.all() and all(r == "grasp_overload" for r in out.reasons)
     assert out.times.tolist() == [0.005, 0.005]  # stopped after the first control period
 
@@ -67,8 +67,11 @@ def test_truncation_and_early_termination_per_team():
 def test_residual_changes_the_trajectory():
     batch = CarryBatch(EnvConfig(decision_period=0.005, max_cycles=20), 2)
     batch.reset(seeds=[0, 0])
-    actions = np.zeros((2, 2, 21))
-    actions[1, :, [0, 6]] = 0.5  # team 1: both hands of both robots 5 mm along +x
+    actions = np.zeros((2, 2, 22))
+    # team 1: both hands of both robots 0.25 mm along +x of {W}: forward for robot A, backward
+    # in robot B's ego frame
+    actions[1, 0, [0, 6]] = 0.5
+    actions[1, 1, [0, 6]] = -0.5
     for _ in range(20):
         batch.step(actions)
     x = [core.data.xpos[core.object_body][0] for core in batch.cores]
@@ -81,10 +84,10 @@ def test_interpolated_residual_ramps():
     core = batch.cores[0]
     seen = []
     residual = core.residual
-    core.residual = lambda value: seen.append(value[0, 12]) or residual(value)
-    actions = np.zeros((1, 2, 21))
-    actions[0, :, 12] = 1.0  # footstep Δx at its bound
-    bound = batch.action_scale[12]
+    core.residual = lambda value, yaws: seen.append(value[0, 15]) or residual(value, yaws)
+    actions = np.zeros((1, 2, 22))
+    actions[0, :, 15] = 1.0  # internal force along x at its bound
+    bound = batch.action_scale[15]
     batch.step(actions)
     np.testing.assert_allclose(seen, bound * np.array([0.25, 0.5, 0.75, 1.0]))
     batch.step(actions)
@@ -107,3 +110,36 @@ def test_bad_arguments_say_what_is_valid():
     strict = EnvConfig(out_of_range="error", **FAST)
     with pytest.raises(InvalidActionError, match=r"outside \[-1, 1\] at indices \[\[0, 1\]\]"):
         unit_actions(np.array([[0.0, 1.5]]), strict, (1, 2), "x")
+
+
+def test_a_one_decision_footstep_pulse_moves_the_next_footstep_planned():
+    """The footstep residual is averaged over the decisions since the robot's last
+    touch-down: a pulse of one decision moves the footstep planned at the next touch-down by
+    its share, within one step cycle."""
+    from coop_envs.carry_v1 import parallel_env
+    from coop_envs.envs.state import state_structure
+
+    env = parallel_env(max_cycles=300)
+    env.reset(seed=0)
+    zero = {a: np.zeros(22) for a in env.agents}
+    for _ in range(100):  # 2.3 s: both robots walk
+        env.step(zero)
+    snapshot = env.snapshot()
+    core = env.core
+    rows = state_structure(2, core.nq, core.nv)["robot_0/feet_planned"]
+
+    def planned_after(first) -> np.ndarray:
+        env.restore(snapshot)
+        env.step(first)
+        for _ in range(45):  # 0.9 s: every robot has planned a footstep since
+            env.step(zero)
+        return env.state()[rows].reshape(2, 3)
+
+    plain = planned_after(zero)
+    pulse = dict(zero)
+    pulse["humanoid_0"] = np.zeros(22)
+    pulse["humanoid_0"][13] = 1.0  # Δy of the next footstep, one decision
+    moved = planned_after(pulse)
+    shift = np.abs(moved - plain)[:, 1].max()  # lateral [m]
+    bound = env.config.footstep_position_bound
+    assert 1e-4 < shift < bound / 2

@@ -9,8 +9,21 @@ def test_defaults_and_derived_periods():
     cfg = EnvConfig()
     assert cfg.substeps == 5
     assert cfg.periods_per_decision == 4
-    assert cfg.episode_duration == pytest.approx(500 * 0.02)
+    assert cfg.settle_periods == 60  # the metrics' 0.3 s settle time
+    assert cfg.episode_duration == pytest.approx(0.3 + 500 * 0.02)
     assert cfg.scene_config.n_robots == 2
+    assert EnvConfig(settle_time=0).settle_periods == 0
+
+
+def test_settle_time_must_be_whole_control_periods():
+    with pytest.raises(EnvConfigError) as error:
+        EnvConfig(settle_time=0.0123)
+    assert str(error.value) == (
+        "settle_time (0.0123 s) must be an integer multiple of control_period (0.005 s), "
+        "e.g. 0.01 s"
+    )
+    with pytest.raises(EnvConfigError, match="settle_time must be a number of seconds ≥ 0"):
+        EnvConfig(settle_time=-0.1)
 
 
 def test_decision_period_not_a_multiple_of_control_period():

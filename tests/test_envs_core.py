@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from baselines.evaluate import run_carry
-from coop_envs.carry_v0 import parallel_env
+from coop_envs.carry_v1 import parallel_env
 from coop_envs.controllers.carry import TeamResidual
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.core import CarryCore
@@ -23,7 +23,8 @@ def baseline():
 @pytest.mark.parametrize("controller", ["position_only", "leader_follower"])
 def test_other_controllers_reproduce_run_carry(controller):
     reference = run_carry(controller=controller, duration=0.1, seed=1, record=True)
-    core = CarryCore(EnvConfig(controller=controller, decision_period=0.005, max_cycles=20))
+    config = EnvConfig(controller=controller, decision_period=0.005, max_cycles=20, settle_time=0)
+    core = CarryCore(config)
     core.reset(np.random.default_rng(1))
     internal = []
     for _ in range(20):  # run_carry stops at the first fall
@@ -37,7 +38,8 @@ def test_other_controllers_reproduce_run_carry(controller):
 
 
 def test_control_step_reproduces_run_carry(baseline):
-    core = CarryCore(EnvConfig(decision_period=0.005, max_cycles=100))
+    # the push is drawn over the episode: settle_time 0.3 s and 40 decisions of 5 ms = DURATION
+    core = CarryCore(EnvConfig(decision_period=0.005, max_cycles=40))
     core.reset(np.random.default_rng(3))
     objects, internal, margins = [], [], []
     for _ in range(100):
@@ -57,29 +59,53 @@ def test_control_step_reproduces_run_carry(baseline):
 
 
 def test_zero_action_env_reproduces_run_carry(baseline):
-    # decision period 20 ms (4 control periods), duration = max_cycles · decision period
-    env = parallel_env(max_cycles=25)
+    # the reset runs the 60 periods of settle_time, then decisions of 20 ms (4 control periods):
+    # duration = settle_time + max_cycles · decision period
+    env = parallel_env(max_cycles=10)
     env.reset(seed=3)
-    zero = {a: np.zeros(21, dtype=np.float32) for a in env.agents}
+    assert env.core.period_index == 60
+    zero = {a: np.zeros(22, dtype=np.float32) for a in env.agents}
     objects, controller_fi = [], []
-    for _ in range(25):
+    for _ in range(10):
         env.step(zero)
         objects.append(env.core.data.xpos[env.core.object_body].copy())
         controller_fi.append(env.core.record.diagnostics.wrench_internal)
     series = baseline["series"]
-    np.testing.assert_array_equal(np.array(objects), series["object"][3::4])
-    np.testing.assert_array_equal(np.array(controller_fi), series["controller_fi"][3::4])
+    np.testing.assert_array_equal(np.array(objects), series["object"][63::4])
+    np.testing.assert_array_equal(np.array(controller_fi), series["controller_fi"][63::4])
 
 
 def test_zero_residual_arrays_equal_none():
     core = CarryCore(EnvConfig(max_cycles=10))
-    residual = core.residual(np.zeros((2, 21)))
+    residual = core.residual(np.zeros((2, 22)), np.zeros(2))
     assert residual == TeamResidual()
-    scaled = np.zeros((2, 21))
+    scaled = np.zeros((2, 22))
     scaled[1, 14] = 0.1
-    residual = core.residual(scaled)
+    residual = core.residual(scaled, np.zeros(2))
     assert residual.hand_offsets is None and residual.internal_setpoint_offsets is None
+    assert residual.force_gain_factors is None
     np.testing.assert_array_equal(residual.footstep_offsets, [[0, 0, 0], [0, 0, 0.1]])
+
+
+def test_residuals_are_turned_from_the_ego_frames_and_mapped_onto_labels():
+    core = CarryCore(EnvConfig(max_cycles=10))
+    labels = core.basis.labels  # ("12", "34", "AB")
+    scaled = np.zeros((2, 22))
+    scaled[:, 0] = 1e-3  # both robots' right hands 1 mm forward in their ego frames
+    scaled[0, 15] = 4.0  # robot A: +4 N along its x on its robot label
+    scaled[1, 15] = 2.0  # robot B: +2 N along its x, which is −x in {W}
+    scaled[0, 21] = 0.4  # robot A's gain fraction
+    residual = core.residual(scaled, np.array([0.0, np.pi]))
+    hands = residual.hand_offsets  # (p, 6) rows A right, A left, B right, B left
+    np.testing.assert_allclose(hands[0, :3], [1e-3, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(hands[2, :3], [-1e-3, 0, 0], atol=1e-15)
+    ab = labels.index("AB")
+    internal = residual.internal_setpoint_offsets.reshape(3, 6)
+    np.testing.assert_allclose(internal[ab, :3], [(4.0 - 2.0) / 2, 0, 0], atol=1e-12)
+    assert not np.any(np.delete(internal, ab, axis=0))
+    # the gain: robot A's labels F12 and FAB; FAB is shared with B (whose fraction is 0)
+    factors = dict(zip(labels, residual.force_gain_factors, strict=True))
+    assert factors == pytest.approx({"12": 1.4, "34": 1.0, "AB": 1.2})
 
 
 def test_randomised_grasp_and_joints_are_seeded():

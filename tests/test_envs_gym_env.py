@@ -30,22 +30,22 @@ def test_registration_is_lazy():
     code = "import sys, coop_envs; print('mujoco' in sys.modules, 'pinocchio' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
-    assert gym.spec("coop_envs/CoopCarry-v0").kwargs == {"n_robots": 2}
-    assert gym.spec("coop_envs/CoopCarry4-v0").kwargs == {"n_robots": 4}
+    assert gym.spec("coop_envs/CoopCarry-v1").kwargs == {"n_robots": 2}
+    assert gym.spec("coop_envs/CoopCarry4-v1").kwargs == {"n_robots": 4}
 
 
 @registered
 @pytest.mark.parametrize(
-    ("env_id", "n"), [("coop_envs/CoopCarry-v0", 2), ("coop_envs/CoopCarry4-v0", 4)]
+    ("env_id", "n"), [("coop_envs/CoopCarry-v1", 2), ("coop_envs/CoopCarry4-v1", 4)]
 )
 def test_make_forwards_kwargs(env_id, n):
     env = gym.make(env_id, **FAST)
     assert env.unwrapped.parallel.config.decision_period == 0.005
-    assert env.action_space.shape == (21 * n,)
+    assert env.action_space.shape == (22 * n,)
     assert env.observation_space.shape == (observation_size(n) * n,)
     obs, _ = env.reset(seed=0)
     assert env.observation_space.contains(obs)
-    obs, reward, terminated, truncated, info = env.step(np.zeros(21 * n, dtype=np.float32))
+    obs, reward, terminated, truncated, info = env.step(np.zeros(22 * n, dtype=np.float32))
     assert sum(info[f"reward_{k}"] for k in TERMS) == pytest.approx(reward, abs=1e-12)
     assert not terminated and not truncated
 
@@ -66,7 +66,7 @@ def test_observation_structure_and_split():
     joints = obs[env.observation_structure["humanoid_1/joint_pos"]]
     np.testing.assert_allclose(joints, inner.reading.joint_pos[1], rtol=1e-6)
     with pytest.raises(InvalidActionError, match=r"action must have shape \(42,\)"):
-        env.step(np.zeros(21))
+        env.step(np.zeros(22))
 
 
 def test_truncation_and_pickle():

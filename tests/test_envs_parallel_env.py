@@ -25,9 +25,9 @@ def test_parallel_api():
 
 def test_spaces_and_metadata():
     env = CarryParallelEnv(n_robots=4, max_cycles=2)
-    assert env.metadata["name"] == "carry_v0"
+    assert env.metadata["name"] == "carry_v1"
     assert env.possible_agents == [f"humanoid_{i}" for i in range(4)]
-    assert env.action_space("humanoid_3").shape == (21,)
+    assert env.action_space("humanoid_3").shape == (22,)
     assert env.observation_space("humanoid_0").shape == (observation_size(4),)
     assert env.metadata["render_fps"] == 50
     covered = np.zeros(ACTION_SIZE, dtype=int)
@@ -99,13 +99,13 @@ def _zero(env):
             "missing ['humanoid_1'], unexpected []",
         ),
         (
-            lambda a: a.update(humanoid_7=np.zeros(21)),
+            lambda a: a.update(humanoid_7=np.zeros(22)),
             "actions must have exactly the live agents ['humanoid_0', 'humanoid_1'] as keys; "
             "missing [], unexpected ['humanoid_7']",
         ),
         (
             lambda a: a.update(humanoid_0=np.zeros(20)),
-            "action of humanoid_0 must have shape (21,), got (20,)",
+            "action of humanoid_0 must have shape (22,), got (20,)",
         ),
         (
             lambda a: a["humanoid_1"].__setitem__(3, np.nan),
@@ -119,7 +119,7 @@ def _zero(env):
         ),
         (
             lambda a: a.update(humanoid_0="fast"),
-            "action of humanoid_0 must be a numeric array of shape (21,): could not convert "
+            "action of humanoid_0 must be a numeric array of shape (22,): could not convert "
             "string to float: 'fast'",
         ),
     ],

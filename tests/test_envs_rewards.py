@@ -27,19 +27,21 @@ def test_terms_by_hand():
 
 def test_reward_terms_mix_team_and_individual():
     cfg = EnvConfig(team_ratio=0.25, internal_spike_weight=2.0, fall_weight=10.0)
-    # labels of the 2-robot basis (F12, F34, FAB): robot 0 owns F12 (0), robot 1 F34 (1)
-    force_error = np.array([[0.0, 0.0, 0.0], [70.0, 20.0, 120.0]])  # spike: -1, 0, -2
+    # labels of the 2-robot basis (F12, F34, FAB): robot 0's own labels are F12 (0) and FAB
+    # (2), robot 1's F34 (1) and FAB
+    force_error = np.array([[0.0, 0.0, 0.0], [70.0, 20.0, 45.0]])  # spike: -1, 0, -0.5
     x = R.RewardInput(
         position_error=0.0,
         force_error=force_error,
         margins=np.array([[0.03, np.nan]]),
         fell=np.array([False, True]),
-        actions=np.zeros((2, 21)),
+        actions=np.zeros((2, 22)),
     )
-    terms = R.reward_terms(x, cfg, np.array([0, 1]))
+    terms = R.reward_terms(x, cfg, np.array([[0, 2], [1, 2]]))
     assert set(terms) == set(R.TERMS)
+    # individual: the worst of the robot's own labels (F12 for robot 0, FAB for robot 1)
     np.testing.assert_allclose(
-        terms["internal_spike"], 2.0 * np.array([0.75 * -1 + 0.25 * -2, 0.25 * -2])
+        terms["internal_spike"], 2.0 * np.array([0.75 * -1 + 0.25 * -1, 0.75 * -0.5 + 0.25 * -1])
     )
     np.testing.assert_allclose(terms["fall"], 10.0 * np.array([0.25 * -1, 0.75 * -1 + 0.25 * -1]))
     # robot 1 had no valid ZMP in the step: 0; team: the mean

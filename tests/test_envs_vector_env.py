@@ -17,20 +17,20 @@ FAST = {"decision_period": 0.01, "max_cycles": 2}
 
 
 def test_make_vec_returns_the_batched_vector_env_for_both_ids():
-    for env_id, n in (("coop_envs/CoopCarry-v0", 2), ("coop_envs/CoopCarry4-v0", 4)):
+    for env_id, n in (("coop_envs/CoopCarry-v1", 2), ("coop_envs/CoopCarry4-v1", 4)):
         envs = gymnasium.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point")
         assert isinstance(envs, CoopCarryVectorEnv) and envs.num_envs == 2
         single = CoopCarryEnv(n_robots=n)
         assert envs.single_observation_space == single.observation_space
         assert envs.single_action_space == single.action_space
-        assert envs.action_space.shape == (2, 21 * n)
+        assert envs.action_space.shape == (2, 22 * n)
         assert envs.observation_space.shape == (2, single.observation_space.shape[0])
         envs.close()
 
 
 def test_team_i_follows_the_single_env_reset_with_seed_s_plus_i():
     envs = gymnasium.make_vec(
-        "coop_envs/CoopCarry-v0", num_envs=3, max_cycles=3, decision_period=0.01
+        "coop_envs/CoopCarry-v1", num_envs=3, max_cycles=3, decision_period=0.01
     )
     actions = np.random.default_rng(1).uniform(-1, 1, (3, 3, 42)).astype(np.float32)
     obs, _ = envs.reset(seed=20)
@@ -114,7 +114,7 @@ def test_bad_arguments_are_refused_with_what_is_valid():
     envs = CoopCarryVectorEnv(2, **FAST)
     envs.reset(seed=0)
     with pytest.raises(InvalidActionError, match=r"shape \(2, 42\)"):
-        envs.step(np.zeros((2, 21)))
+        envs.step(np.zeros((2, 22)))
     with pytest.raises(ValueError, match="a list of 2 seeds"):
         envs.reset(seed=[1, 2, 3])
     envs.close()

@@ -57,7 +57,7 @@ def test_zero_residual_reproduces_the_analytic_baseline():
 
 
 def test_a_residual_changes_the_metrics_and_is_recorded():
-    push = run_episode(ENV, 4, lambda obs: np.full((obs.shape[0], 21), 0.8), record=True)
+    push = run_episode(ENV, 4, lambda obs: np.full((obs.shape[0], 22), 0.8), record=True)
     zero = run_episode(ENV, 4)
     assert push["internal"]["team"]["peak_N"] != zero["internal"]["team"]["peak_N"]
     series = push["series"]

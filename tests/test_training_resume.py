@@ -92,7 +92,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(killed, tmp_path):
 def test_checkpoint_restores_optimiser_normaliser_and_generators(killed):
     last = latest_checkpoint(killed / "checkpoints", normalized=True)
     venv = ParallelEnvVecEnv(
-        [lambda: __import__("coop_envs.carry_v0").carry_v0.parallel_env(max_cycles=10)],
+        [lambda: __import__("coop_envs.carry_v1").carry_v1.parallel_env(max_cycles=10)],
         subprocess=False,
     )
     model, state = load_checkpoint(last, venv, device="cpu")

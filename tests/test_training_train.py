@@ -12,7 +12,7 @@ import yaml
 from stable_baselines3 import PPO
 from tiny_training import TINY
 
-from coop_envs.carry_v0 import parallel_env
+from coop_envs.carry_v1 import parallel_env
 from training.evaluate import load_run, policy_function, run_episode
 from training.paths import normalizer_path
 from training.train import (
@@ -99,7 +99,7 @@ def test_a_zero_initialised_residual_starts_as_the_analytic_controller(tmp_path)
     train(TrainArgs(timesteps=1, out=str(out), overrides=overrides, progress_bar=False))
     model, _, normalizer = load_run(out / "model.zip")
     assert normalizer is not None and normalizer.obs_rms.count > 1
-    assert model.policy.action_net.weight.shape == (21, 16)
+    assert model.policy.action_net.weight.shape == (22, 16)
     assert torch.count_nonzero(model.policy.action_net.weight) == 0
     assert torch.count_nonzero(model.policy.action_net.bias) == 0
     act = policy_function(model, normalizer)
@@ -120,7 +120,7 @@ def test_saved_model_reloads_and_goes_on_training(run, tmp_path):
     assert model.policy.log_std.detach().numpy() == pytest.approx(-3.0, abs=0.05)
     obs = np.random.default_rng(0).normal(size=(2, model.observation_space.shape[0]))
     actions, _ = model.predict(obs.astype(np.float32), deterministic=True)
-    assert actions.shape == (2, 21)
+    assert actions.shape == (2, 22)
     model.save(tmp_path / "again.zip")
     again = PPO.load(tmp_path / "again.zip", device="cpu")
     for a, b in zip(
@@ -142,33 +142,33 @@ def test_saved_model_reloads_and_goes_on_training(run, tmp_path):
 
 def test_config_errors_say_what_is_valid(tmp_path):
     with pytest.raises(TrainConfigError) as error:
-        load_config(tmp_path / "none.yaml", "carry_v0")
+        load_config(tmp_path / "none.yaml", "carry_v1")
     assert str(error.value) == f"hyperparameter file {tmp_path / 'none.yaml'} does not exist"
     path = tmp_path / "h.yaml"
-    path.write_text("carry_v0:\n  ppo: {}\n  n_env: 2\n")
+    path.write_text("carry_v1:\n  ppo: {}\n  n_env: 2\n")
     with pytest.raises(TrainConfigError) as error:
-        load_config(path, "carry_v0")
+        load_config(path, "carry_v1")
     assert str(error.value) == (
-        f"{path}: entry 'carry_v0' has unknown keys ['n_env']; valid ones are ['checkpoint_every', "
+        f"{path}: entry 'carry_v1' has unknown keys ['n_env']; valid ones are ['checkpoint_every', "
         "'env_kwargs', 'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'normalize', "
         "'num_envs', 'ppo', 'rllib', 'zero_init_action']"
     )
     with pytest.raises(TrainConfigError) as error:
-        load_config(path, "carry_v1")
+        load_config(path, "carry_v2")
     assert (
-        str(error.value) == f"{path} has no entry for env 'carry_v1'; its entries are ['carry_v0']"
+        str(error.value) == f"{path} has no entry for env 'carry_v2'; its entries are ['carry_v1']"
     )
-    path.write_text("carry_v0:\n  ppo: {}\n")
+    path.write_text("carry_v1:\n  ppo: {}\n")
     with pytest.raises(TrainConfigError) as error:
-        load_config(path, "carry_v0", ["ppo.n_steps"])
+        load_config(path, "carry_v1", ["ppo.n_steps"])
     assert str(error.value) == (
         "override 'ppo.n_steps' must read SECTION.KEY=VALUE, e.g. ppo.n_steps=64"
     )
     with pytest.raises(TrainConfigError, match="unknown section 'pp'"):
-        load_config(path, "carry_v0", ["pp.n_steps=3"])
+        load_config(path, "carry_v1", ["pp.n_steps=3"])
     with pytest.raises(TrainConfigError, match=r"normalize must be a mapping with keys among"):
-        load_config(path, "carry_v0", ["normalize.obsv=true"])
-    entry = load_config(path, "carry_v0", ["ppo.n_steps=3", "env_kwargs.speed=0.2"])
+        load_config(path, "carry_v1", ["normalize.obsv=true"])
+    entry = load_config(path, "carry_v1", ["ppo.n_steps=3", "env_kwargs.speed=0.2"])
     assert entry["ppo"] == {"n_steps": 3} and entry["env_kwargs"] == {"speed": 0.2}
 
 
@@ -178,7 +178,7 @@ def test_train_args_are_validated():
     assert str(error.value) == "robots must be 2 or 4, got 3"
     with pytest.raises(TrainConfigError, match="timesteps must be an integer ≥ 1, got 0"):
         TrainArgs(timesteps=0)
-    with pytest.raises(TrainConfigError, match="env must be one of \\['carry_v0'\\]"):
+    with pytest.raises(TrainConfigError, match="env must be one of \\['carry_v1'\\]"):
         TrainArgs(env="walk")
     with pytest.raises(TrainConfigError, match="device must be 'auto', 'cpu' or 'cuda'"):
         TrainArgs(device="tpu")

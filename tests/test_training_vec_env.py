@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from coop_envs.carry_v0 import parallel_env
+from coop_envs.carry_v1 import parallel_env
 from training.vec_env import AgentSetError, AgentSlots, ParallelEnvVecEnv, carry_vec_env
 
 
@@ -158,10 +158,10 @@ def test_carry_env_truncates_and_seeds_like_the_raw_env():
     np.testing.assert_array_equal(obs, np.stack([ref_obs[a] for a in reference.agents]))
     core = venv.get_attr("core")[0]
     assert core.perturbation.mass_factor == reference.core.perturbation.mass_factor
-    zero = np.zeros((2, 21), np.float32)
+    zero = np.zeros((2, 22), np.float32)
     for _ in range(3):
         ref_obs, ref_rewards, _, ref_trunc, _ = reference.step(
-            {a: np.zeros(21) for a in reference.agents}
+            {a: np.zeros(22) for a in reference.agents}
         )
         obs, rewards, dones, infos = venv.step(zero)
     assert dones.all() and all(ref_trunc.values())
@@ -180,7 +180,7 @@ def test_subprocess_copies_match_in_process_ones():
         venv = ParallelEnvVecEnv(fns, subprocess=subprocess)
         venv.seed(3)
         trace = [venv.reset()]
-        actions = np.full((4, 21), 0.3, np.float32)
+        actions = np.full((4, 22), 0.3, np.float32)
         for _ in range(2):
             obs, rewards, dones, _ = venv.step(actions)
             trace += [obs, rewards, dones]
@@ -205,7 +205,7 @@ def test_batched_teams_are_the_copies_of_single_envs_slot_for_slot():
     """carry_vec_env (2 copies × 2 teams) against ParallelEnvVecEnv of 4 single envs, through
     an automatic reset: observations, rewards, dones and terminal infos bit for bit."""
     kwargs = {"max_cycles": 2, "decision_period": 0.01}
-    actions = np.random.default_rng(2).uniform(-1, 1, (3, 8, 21)).astype(np.float32)
+    actions = np.random.default_rng(2).uniform(-1, 1, (3, 8, 22)).astype(np.float32)
     batched = carry_vec_env(kwargs, n_processes=2, teams=2, subprocess=False)
     single = ParallelEnvVecEnv([functools.partial(parallel_env, **kwargs)] * 4, subprocess=False)
     assert batched.num_envs == single.num_envs == 8

@@ -250,3 +250,22 @@ def test_timing_counts_down_to_each_lift_off_and_touch_down():
     # standing at the end: nothing planned
     assert np.all(np.isinf(timing.lift_off)) and np.all(np.isinf(timing.touch_down))
     assert timing.next_footstep is None and timing.phase_fraction == 0.0
+
+
+def test_planned_ahead_is_what_the_generator_then_does():
+    gait = WalkingPatternGenerator(FEET)
+    gait.set_footsteps(footsteps_from_velocity(FEET, 0.2, 0.0, 4))
+    for _ in range(150):  # into the first swing
+        gait.step()
+    ahead = np.array([1, 10, 40, 80])
+    com, zmp = gait.planned_ahead(ahead)
+    log = record(gait, int(ahead.max()))
+    np.testing.assert_allclose(com, log["com_position"][ahead - 1, :2], atol=1e-12)
+    np.testing.assert_allclose(zmp, log["zmp_reference"][ahead - 1], atol=1e-12)
+    # far beyond the plan the reference holds its last value and the CoM comes to rest on it
+    com, zmp = gait.planned_ahead([2000])
+    np.testing.assert_allclose(com[0], zmp[0], atol=1e-4)
+    with pytest.raises(ValueError, match="≥ 1"):
+        gait.planned_ahead([0, 1])
+    with pytest.raises(ValueError, match="integers"):
+        gait.planned_ahead([0.5])

@@ -1,4 +1,4 @@
-"""Training residual policies for ``carry_v0`` with Stable-Baselines3 (PPO, parameter sharing).
+"""Training residual policies for ``carry_v1`` with Stable-Baselines3 (PPO, parameter sharing).
 
 * :mod:`training.vec_env` — every humanoid of a PettingZoo ParallelEnv is one slot of an SB3
   VecEnv, over environment copies in subprocesses; time-outs stay distinct from terminations

@@ -18,7 +18,7 @@ bars and, when the run's ``evaluations.json`` lies beside the model, the learnin
 
 Episode ``k`` of both policies uses seed ``S + k`` of the environment (``config.yaml`` beside
 the model gives its keyword arguments), so both see the same object mass and push. With a zero
-action ``carry_v0`` is the analytic symmetry-type controller bit for bit, hence the zero-residual
+action ``carry_v1`` is the analytic symmetry-type controller bit for bit, hence the zero-residual
 column is the ``baselines.evaluate`` baseline for ``duration = max_cycles · decision_period``.
 
 The metrics are :func:`coop_envs.envs.episode.episode_metrics`, the function
@@ -42,7 +42,7 @@ import yaml
 from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_zmp_x
 from baselines.evaluate import markdown_table, summary_row, to_json
 from baselines.video import write_video
-from coop_envs.carry_v0 import parallel_env
+from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
 from training.paths import normalizer_path
 
@@ -67,12 +67,12 @@ def run_episode(
     record: bool = False,
     video: str | None = None,
 ) -> dict:
-    """One episode of ``carry_v0(**env_kwargs)`` reset with ``seed``; returns the metrics of
+    """One episode of ``carry_v1(**env_kwargs)`` reset with ``seed``; returns the metrics of
     :func:`~coop_envs.envs.episode.episode_metrics` (with ``record``, its time series) and the
     episode's ``termination_reason``, ``decision_steps``, ``return_mean`` (over agents).
 
     Args:
-        policy: maps the (n_agents, obs) observations to (n_agents, 21) actions in [−1, 1];
+        policy: maps the (n_agents, obs) observations to (n_agents, 22) actions in [−1, 1];
             None is the zero residual (the analytic controller).
     """
     if not spike_threshold > 0:
@@ -172,7 +172,7 @@ def _run_config(model_path: Path) -> dict:
 
 
 def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], dict]:
-    """The deterministic policy ((n_agents, obs) → (n_agents, 21)) saved at ``path`` and its
+    """The deterministic policy ((n_agents, obs) → (n_agents, 22)) saved at ``path`` and its
     run's resolved configuration; ``path`` as ``--model`` takes it (module docstring)."""
     path = Path(path)
     if path.is_dir():

@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in ("n_envs", "num_envs", "raw_steps"):
         if getattr(args, name) < 1:
             parser.error(f"--{name.replace('_', '-')} must be ≥ 1, got {getattr(args, name)}")
-    entry = load_config(DEFAULT_CONFIG, "carry_v0", args.overrides)
+    entry = load_config(DEFAULT_CONFIG, "carry_v1", args.overrides)
     env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
     slots = args.n_envs * args.num_envs * args.robots
     timesteps = args.timesteps or 2 * int(entry["ppo"]["n_steps"]) * slots

@@ -1,9 +1,9 @@
-"""Train a residual policy for ``carry_v0`` with PPO and parameter sharing:
+"""Train a residual policy for ``carry_v1`` with PPO and parameter sharing:
 ``python -m training.train``.
 
 ::
 
-    python -m training.train --env carry_v0 --robots 2 --timesteps N --seed S --out runs/NAME
+    python -m training.train --env carry_v1 --robots 2 --timesteps N --seed S --out runs/NAME
         [--config training/hyperparams/ppo.yaml] [--n-envs K] [--num-envs B]
         [--device auto|cpu|cuda]
         [--set ppo.n_steps=64 --set env_kwargs.max_cycles=200 ...] [--no-progress-bar]
@@ -63,7 +63,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from coop_envs.carry_v0 import parallel_env
+from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.config import EnvConfigError
 from training.checkpoints import (
     CheckpointError,
@@ -88,7 +88,7 @@ __all__ = [
 ]
 
 DEFAULT_CONFIG = Path(__file__).parent / "hyperparams" / "ppo.yaml"
-ENV_IDS = ("carry_v0",)
+ENV_IDS = ("carry_v1",)
 _SECTIONS = {
     "n_envs",
     "num_envs",
@@ -114,7 +114,7 @@ class TrainConfigError(ValueError):
 class TrainArgs:
     """One training run."""
 
-    env: str = "carry_v0"
+    env: str = "carry_v1"
     """Environment id, a key of the hyperparameter file."""
     robots: int = 2
     """Humanoids in the team (``n_robots`` of the environment): 2 or 4."""
@@ -289,7 +289,7 @@ def _save(model, path: Path) -> None:
 
 def evaluation_row(env_kwargs: dict, seeds, act, timesteps: int) -> dict:
     """One periodic evaluation: the deterministic policy ``act`` ((n_agents, obs) →
-    (n_agents, 21)) on ``seeds``, summarised as a row of ``evaluations.json``."""
+    (n_agents, 22)) on ``seeds``, summarised as a row of ``evaluations.json``."""
     runs = [run_episode(env_kwargs, seed, act) for seed in seeds]
     team = [r["internal"]["team"] for r in runs if "team" in r["internal"]]
     margins = [
@@ -720,7 +720,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m training.train", description=__doc__.split("\n\n")[0]
     )
-    parser.add_argument("--env", default="carry_v0", choices=ENV_IDS)
+    parser.add_argument("--env", default="carry_v1", choices=ENV_IDS)
     parser.add_argument("--robots", type=int, default=2, choices=(2, 4))
     parser.add_argument("--timesteps", type=int, help="agent steps (required unless --resume)")
     parser.add_argument("--seed", type=int, default=0)

@@ -18,7 +18,7 @@ does not give:
   ``s + k``, as Gymnasium's vector environments do; later automatic resets continue each team's
   own generator, so a run is reproducible from ``s``.
 
-The agents of a team must end their episode together (as ``carry_v0``'s do): an agent that
+The agents of a team must end their episode together (as ``carry_v1``'s do): an agent that
 leaves alone raises :class:`AgentSetError`, since SB3 slots cannot be left empty.
 """
 
@@ -119,7 +119,7 @@ class TeamSlots:
         teams: B ≥ 1.
         threads: threads that advance the teams' physics (``CarryBatch``).
 
-    Each slot's info holds what ``carry_v0`` gives its agent
+    Each slot's info holds what ``carry_v1`` gives its agent
     (:meth:`~coop_envs.envs.batch.BatchStep.agent_info`).
     """
 
@@ -142,7 +142,7 @@ class TeamSlots:
         return obs.reshape(self.n_slots, -1), [{} for _ in range(self.n_slots)]
 
     def step(self, actions: np.ndarray):
-        """Step with (teams · n, 21) actions; returns the slots' obs, rewards, dones and infos,
+        """Step with (teams · n, 22) actions; returns the slots' obs, rewards, dones and infos,
         each ended team reset (``terminal_observation``, ``TimeLimit.truncated``)."""
         B, n = self.n_teams, self.n_agents
         clipped = unit_actions(

@@ -98,14 +98,17 @@ class TeamResidual(NamedTuple):
             reference pose, in that reference's own frame [m, m, rad]. The leader of
             leader–follower walks by velocity instead: it gets Δx and Δψ per single-support
             duration added to its forward speed and yaw rate.
-        internal_setpoint_offsets: (n, 6) added to F^I,des of each robot's own arm-pair
-            internal wrench (F12 for robot A, F34 for B, …) [N, N·m]; ignored by
-            leader–follower, which has no internal-wrench setpoint.
+        internal_setpoint_offsets: (p − 1, 6) added to F^I,des, one row per internal wrench of
+            the team's basis (its label order), {W} [N, N·m]; ignored by leader–follower, which
+            has no internal-wrench setpoint.
+        force_gain_factors: (p − 1,) factors > 0 on each label's force-law gains K_F for this
+            period (6.86); ignored by leader–follower.
     """
 
     hand_offsets: np.ndarray | None = None
     footstep_offsets: np.ndarray | None = None
     internal_setpoint_offsets: np.ndarray | None = None
+    force_gain_factors: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -248,6 +251,8 @@ class CarryDiagnostics(NamedTuple):
     wrench_internal: np.ndarray  # (6(p−1),) F^I measured, in the basis' label order
     internal_error: np.ndarray  # (6(p−1),) F^I − F^I,des
     hand_positions_reference: np.ndarray  # (p, 3)
+    hand_positions_measured: np.ndarray  # (p, 3) grasp frames from the encoders (FK), {W}
+    hand_rotations_measured: np.ndarray  # (p, 3, 3)
     walking: tuple  # per robot WalkingDiagnostics
 
 
@@ -329,7 +334,6 @@ class CarryController:
         self.object_rotation0 = np.asarray(object_rotation, dtype=float).copy()
         self.object_mass = float(object_mass)
         self.basis = carry_basis(n)
-        self._own_pair = [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(n)]
         self.walkers = [WalkingController(model, feet[i], cfg.walking) for i in range(n)]
         if cfg.walking.planner is None:
             for walker in self.walkers:
@@ -467,22 +471,21 @@ class CarryController:
         hand = residual.hand_offsets
         feet = residual.footstep_offsets
         internal = residual.internal_setpoint_offsets
+        gains = residual.force_gain_factors
+        if gains is not None:
+            gains = as_finite_array(gains, (p - 1,), "force_gain_factors")
+            if np.any(gains <= 0.0):
+                raise ValueError(
+                    f"force_gain_factors must be > 0 (a factor on K_F), got {gains.tolist()}"
+                )
         return TeamResidual(
             None if hand is None else as_finite_array(hand, (p, 6), "hand_offsets"),
             None if feet is None else as_finite_array(feet, (n, 3), "footstep_offsets"),
             None
             if internal is None
-            else as_finite_array(internal, (n, 6), "internal_setpoint_offsets"),
+            else as_finite_array(internal, (p - 1, 6), "internal_setpoint_offsets").ravel(),
+            gains,
         )
-
-    def _internal_offset(self, internal: np.ndarray | None) -> np.ndarray | None:
-        if internal is None:
-            return None
-        offset = np.zeros(6 * (self.p - 1))
-        for i in range(self.n):
-            j = self._own_pair[i]
-            offset[6 * j : 6 * j + 6] = internal[i]
-        return offset
 
     def _hand_pose(self, position, rotation, hand: int, residual: TeamResidual) -> Pose:
         # unchecked: the law's own references (rotations kept orthonormal by construction)
@@ -529,7 +532,8 @@ class CarryController:
                 hand_positions,
                 hand_rotations,
                 hand_wrenches,
-                internal_setpoint_offset=self._internal_offset(residual.internal_setpoint_offsets),
+                internal_setpoint_offset=residual.internal_setpoint_offsets,
+                force_gain_factors=residual.force_gain_factors,
             )
             applied, internal, internal_error = (
                 law.wrench_applied,
@@ -589,6 +593,8 @@ class CarryController:
             wrench_internal=internal,
             internal_error=internal_error,
             hand_positions_reference=np.asarray(reference).copy(),
+            hand_positions_measured=hand_positions,
+            hand_rotations_measured=hand_rotations,
             walking=tuple(o.diagnostics for o in outputs),
         )
         return outputs, diagnostics

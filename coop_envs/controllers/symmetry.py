@@ -279,6 +279,18 @@ class SymmetryLaw:
         """The current reference hand poses ((p, 3), (p, 3, 3)), copies."""
         return self._hand_positions.copy(), self._hand_rotations.copy()
 
+    @property
+    def object_correction(self) -> np.ndarray:
+        """c, the bounded correction of the desired object pose (6,) [m, rad] in {W}, a copy
+        (zeros without ``object_feedback_gain``)."""
+        return self._object_correction.copy()
+
+    @property
+    def filtered_wrenches(self) -> np.ndarray | None:
+        """The state of the ``wrench_filter`` low-pass, (p, 6) hand on object in {H_j}, a copy;
+        None while the filter is off or has not started."""
+        return None if self._filtered_wrenches is None else self._filtered_wrenches.copy()
+
     def filter_wrenches(self, hand_wrenches) -> np.ndarray:
         """The low-pass of ``wrench_filter`` on the hand wrenches (p, 6), advanced one period;
         the input itself when the filter is off. The first sample after :meth:`reset` starts
@@ -297,6 +309,20 @@ class SymmetryLaw:
         """Virtual-stick tips r_Oj = r_Hj + R_Hj ^H r and their frames R_Oj (§6.3.2)."""
         tips = positions + np.einsum("pij,pj->pi", rotations, self.stick_hand)
         return tips, rotations @ self.rotation_hand_object
+
+    def object_pose(self, hand_positions, hand_rotations) -> tuple[np.ndarray, np.ndarray]:
+        """The object pose the hands see (§6.3.2: each virtual stick's tip is O): the mean of
+        the stick tips (3,) and the rotation nearest, in the Frobenius norm, to the mean of the
+        tips' frames (3, 3), from the grasp frames ``hand_positions`` (p, 3), ``hand_rotations``
+        (p, 3, 3) in {W} (e.g. measured through forward kinematics)."""
+        p = self.p
+        positions = as_finite_array(hand_positions, (p, 3), "hand_positions")
+        rotations = as_finite_array(hand_rotations, (p, 3, 3), "hand_rotations")
+        tips, tip_rotations = self._tips(positions, rotations)
+        u, _, vt = np.linalg.svd(tip_rotations.mean(axis=0))
+        if np.linalg.det(u @ vt) < 0.0:
+            u[:, -1] *= -1.0
+        return tips.mean(axis=0), u @ vt
 
     def measure(self, hand_positions, hand_rotations, hand_wrenches):
         """(6.38), (6.65): ``(F^A, F^I)`` from the measured hand poses and wrenches.
@@ -343,6 +369,7 @@ class SymmetryLaw:
         hand_wrenches,
         object_acceleration_desired=None,
         internal_setpoint_offset=None,
+        force_gain_factors=None,
     ) -> SymmetryOutput:
         """Advance one control period. The arguments are trusted (the control loop's own
         arrays: shapes and finiteness are the caller's to keep); :meth:`measure` checks them.
@@ -357,6 +384,8 @@ class SymmetryLaw:
             object_acceleration_desired: optional (3,) for the M a_des feed-forward [m/s²].
             internal_setpoint_offset: optional (6(p−1),) added to F^I,des for this period only
                 [N, N·m] (the learning agents' residual on the setpoint).
+            force_gain_factors: optional (p − 1,) factors on each label's K_F for this period
+                only (the learning agents' residual on the force law's gain).
         """
         if not self._ready:
             raise RuntimeError("call SymmetryLaw.reset(hand_positions, hand_rotations) first")
@@ -384,7 +413,10 @@ class SymmetryLaw:
             internal_desired = internal_desired + internal_setpoint_offset
         internal_error = internal - internal_desired
         if cfg.force_control:  # (6.85), (6.86): internal rows under force control
-            displacement_ai[6:] = -self._force_gains * internal_error
+            gains = self._force_gains
+            if force_gain_factors is not None:
+                gains = gains * np.repeat(force_gain_factors, 6)
+            displacement_ai[6:] = -gains * internal_error
         sticks = self.basis.stick_displacements(displacement_ai).reshape(p, 6)  # (6.87)
         self._limit(sticks)
 

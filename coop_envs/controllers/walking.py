@@ -301,6 +301,7 @@ class WalkingDiagnostics(NamedTuple):
     phase: SupportPhase
     stance_foot: Foot
     touchdown: bool
+    footsteps_planned: bool  # footsteps were (re)planned at the start of this period
     zmp_planned: np.ndarray  # (2,) p_ref of the pattern
     zmp_desired: np.ndarray  # (2,) p_d after the DCM feedback
     zmp_measured: np.ndarray  # (2,) from the ankle F/T; NaN with no foot in contact
@@ -629,7 +630,8 @@ class WalkingController:
         return q_ref
 
     # ------------------------------------------------------------------ footsteps
-    def _plan(self, command: WalkingCommand, touchdown: bool) -> None:
+    def _plan(self, command: WalkingCommand, touchdown: bool) -> bool:
+        """Footsteps for the period about to start; returns whether they were (re)planned."""
         gait = self._gait
         cfg = self.config
         if command.reference_pose is not None:
@@ -649,7 +651,8 @@ class WalkingController:
                 )
                 if steps or gait.walking:
                     gait.set_footsteps(steps)
-            return
+                return True
+            return False
         v, w = command.base_velocity
         moving = abs(v) > 1e-6 or abs(w) > 1e-6
         if moving and (touchdown or not gait.walking or not self._velocity_walking):
@@ -680,9 +683,12 @@ class WalkingController:
             )
             gait.set_footsteps(steps)
             self._velocity_walking = True
-        elif not moving and self._velocity_walking:
+            return True
+        if not moving and self._velocity_walking:
             gait.set_footsteps([])
             self._velocity_walking = False
+            return True
+        return False
 
     # ------------------------------------------------------------------ the control period
     def step(self, reading, command: WalkingCommand | None = None) -> WalkingOutput:
@@ -706,7 +712,7 @@ class WalkingController:
 
         # footsteps (planner) for the period about to start, then the pattern
         t1 = time.perf_counter()
-        self._plan(command, self._last_touchdown)
+        planned = self._plan(command, self._last_touchdown)
         t2 = time.perf_counter()
         sample = gait.step()
         self._last_touchdown = sample.touchdown
@@ -749,6 +755,7 @@ class WalkingController:
             phase=sample.phase,
             stance_foot=sample.stance_foot,
             touchdown=sample.touchdown,
+            footsteps_planned=planned,
             zmp_planned=sample.zmp_reference.copy(),
             zmp_desired=zmp_desired,
             zmp_measured=measured.zmp[:2] if measured.valid else np.full(2, np.nan),

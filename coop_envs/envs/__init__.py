@@ -1,7 +1,7 @@
 """The learning environments: the physics/task core indexed by robot (:mod:`.core`), its
 observations, rewards and termination, the PettingZoo adapter (:mod:`.parallel_env`, versioned
-as :mod:`coop_envs.carry_v0`) and the single-agent Gymnasium view (:mod:`.gym_env`, registered
-as ``coop_envs/CoopCarry-v0`` and ``coop_envs/CoopCarry4-v0``)."""
+as :mod:`coop_envs.carry_v1`) and the single-agent Gymnasium view (:mod:`.gym_env`, registered
+as ``coop_envs/CoopCarry-v1`` and ``coop_envs/CoopCarry4-v1``)."""
 
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.gym_env import CoopCarryEnv

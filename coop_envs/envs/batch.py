@@ -3,7 +3,7 @@
 :class:`CarryBatch` holds B :class:`~coop_envs.envs.core.CarryCore` teams of one
 :class:`~coop_envs.envs.config.EnvConfig` and runs the decision step of every team at once, as
 arrays with a leading team axis (docs/design.md, "A batch of teams"). Every front end is a view
-of it: the PettingZoo ``carry_v0`` and the Gymnasium ``CoopCarry-v0`` environments are a batch
+of it: the PettingZoo ``carry_v1`` and the Gymnasium ``CoopCarry-v1`` environments are a batch
 of one, ``gymnasium.make_vec`` (:class:`~coop_envs.envs.vector_env.CoopCarryVectorEnv`) and the
 SB3 adapter of ``training/`` hold B teams.
 
@@ -14,8 +14,11 @@ after all teams are advanced each one's metrics are taken (:meth:`CarryCore.conc
 share nothing but the read-only Pinocchio model, so team b of a batch follows exactly the
 trajectory of a batch of one reset with the same seed, whatever B and ``threads``.
 
-Actions here are already validated unit actions, (B, n, 21) in [−1, 1]; checking and clipping
-belong to the front ends (their docstrings say what they accept).
+Actions here are already validated unit actions, (B, n, 22) in [−1, 1]; checking and clipping
+belong to the front ends (their docstrings say what they accept). Their meaning (ego frames,
+the labels each agent acts on, the footstep residual averaged over a step) is documented in
+:class:`~coop_envs.envs.parallel_env.CarryParallelEnv` and implemented by
+:meth:`CarryCore.residual` and :meth:`CarryBatch.step`.
 """
 
 from __future__ import annotations
@@ -29,9 +32,10 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
-from coop_envs.envs.core import CarryCore
-from coop_envs.envs.observations import observation_size, observe
+from coop_envs.envs.core import CarryCore, CoreSnapshot
+from coop_envs.envs.observations import agent_roles, ego_soles, observation_size, observe
 from coop_envs.envs.rewards import TERMS, RewardInput, reward_terms
+from coop_envs.envs.state import state_size, team_state
 from coop_envs.envs.termination import termination_reason
 from coop_envs.robot.model import HumanoidModel
 
@@ -40,6 +44,7 @@ __all__ = [
     "BatchStep",
     "CarryBatch",
     "InvalidActionError",
+    "TeamSnapshot",
     "action_scale",
     "unit_actions",
 ]
@@ -53,6 +58,7 @@ ACTION_STRUCTURE = {
     "footstep_yaw": slice(14, 15),
     "internal_force": slice(15, 18),
     "internal_moment": slice(18, 21),
+    "force_gain": slice(21, 22),
 }
 
 
@@ -96,7 +102,7 @@ def unit_actions(actions, config: EnvConfig, shape: tuple[int, ...], layout: str
 
 
 def action_scale(config: EnvConfig) -> np.ndarray:
-    """(21,) physical units per unit action: each component's bound (``*_bound`` fields)."""
+    """(22,) physical units per unit action: each component's bound (``*_bound`` fields)."""
     scale = np.empty(ACTION_SIZE)
     s = ACTION_STRUCTURE
     for side in ("right", "left"):
@@ -106,6 +112,7 @@ def action_scale(config: EnvConfig) -> np.ndarray:
     scale[s["footstep_yaw"]] = config.footstep_yaw_bound
     scale[s["internal_force"]] = config.internal_force_bound
     scale[s["internal_moment"]] = config.internal_moment_bound
+    scale[s["force_gain"]] = config.force_gain_bound
     return scale
 
 
@@ -120,10 +127,11 @@ class BatchStep(NamedTuple):
     reasons: list[str | None]  # (k,) termination reason (termination module)
     times: np.ndarray  # (k,) [s] since each team's reset
     zmp_margins: np.ndarray  # (k, n) [m] at the step's last period, NaN without a valid ZMP
-    internal_force_error: np.ndarray  # (k, n) [N] ‖f^I − f^I,des‖ of each robot's own arm pair
+    internal_force_error: np.ndarray  # (k, n) [N] the largest ‖f^I − f^I,des‖ of each robot's
+    # own labels (observations.own_labels) at the step's last period
 
     def agent_info(self, q: int, i: int) -> dict:
-        """The info of robot ``i`` of row ``q``, as ``carry_v0`` gives it to its agent:
+        """The info of robot ``i`` of row ``q``, as ``carry_v1`` gives it to its agent:
         ``reward_<term>``, ``termination_reason``, ``time``, ``zmp_margin`` (None without a
         valid ZMP) and ``internal_force_error``."""
         info = {f"reward_{k}": float(self.terms[k][q, i]) for k in TERMS}
@@ -133,6 +141,23 @@ class BatchStep(NamedTuple):
         info["zmp_margin"] = margin if math.isfinite(margin) else None
         info["internal_force_error"] = float(self.internal_force_error[q, i])
         return info
+
+
+class TeamSnapshot(NamedTuple):
+    """One team of a batch between two decision steps (:meth:`CarryBatch.snapshot`)."""
+
+    core: CoreSnapshot
+    rng_state: dict  # the team's random generator (bit generator state)
+    cycles: int
+    previous: np.ndarray  # (n, 22) the last decision's residual, physical units
+    force_error_last: np.ndarray | None
+    roles: np.ndarray  # (n, 4)
+    footstep_sum: np.ndarray  # (n, 3) footstep residuals summed since each robot's last plan
+    footstep_count: np.ndarray  # (n,) decisions in that sum
+
+
+def _ended(record, limit: float) -> bool:
+    return record is not None and termination_reason(record, limit) is not None
 
 
 class CarryBatch:
@@ -169,6 +194,9 @@ class CarryBatch:
         self.cycles = np.zeros(B, dtype=int)
         self._previous = np.zeros((B, n, ACTION_SIZE))
         self._force_error_last: list[np.ndarray | None] = [None] * B
+        self._roles = np.zeros((B, n, 4))
+        self._footstep_sum = np.zeros((B, n, 3))
+        self._footstep_count = np.zeros((B, n))
         self.threads = int(threads)
         self._pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
 
@@ -191,33 +219,60 @@ class CarryBatch:
             self.cycles[b] = 0
             self._previous[b] = 0.0
             self._force_error_last[b] = None
-            out[j] = observe(core)
+            self._footstep_sum[b] = 0.0
+            self._footstep_count[b] = 0
+            self._roles[b] = agent_roles(core)
+            self._settle(b)
+            out[j] = observe(core, self._roles[b])
         return out
+
+    def _settle(self, b: int) -> None:
+        """The analytic controller alone for ``settle_time`` (EnvConfig); the step after it
+        reports an episode that ended here."""
+        core = self.cores[b]
+        limit = self.config.max_internal_force
+        for _ in range(self.config.settle_periods):
+            record = core.control_step()
+            if _ended(record, limit):
+                return
+        if core.record is not None and core.record.unstable is None:
+            error = np.linalg.norm(core.record.internal_error.reshape(-1, 6)[:, :3], axis=1)
+            self._force_error_last[b] = error[None]
 
     # ------------------------------------------------------------------ one decision step
     def step(self, actions: np.ndarray, teams=None) -> BatchStep:
-        """One decision step of ``teams`` (indices; None: all) with their (k, n, 21) unit
+        """One decision step of ``teams`` (indices; None: all) with their (k, n, 22) unit
         actions, already checked and in [−1, 1] (module docstring)."""
         teams = list(range(self.num_teams)) if teams is None else [int(b) for b in teams]
         cfg = self.config
         limit = cfg.max_internal_force
         m = cfg.periods_per_decision
         interpolate = cfg.residual_mode == "interpolate"
-        scaled = actions * self.action_scale  # (k, n, 21)
+        scaled = actions * self.action_scale  # (k, n, 22)
         cores = [self.cores[b] for b in teams]
-        records: list[list] = [[] for _ in teams]
-        live = list(range(len(teams)))
+        yaws = [ego_soles(core)[:, 2] for core in cores]  # the ego frames of this decision
+        feet = slice(12, 15)
+        for q, b in enumerate(teams):  # the footstep residual: averaged since the last plan
+            self._footstep_sum[b] += scaled[q, :, feet]
+            self._footstep_count[b] += 1
+        # a team whose settle ended its episode reports it without stepping
+        records: list[list] = [
+            [core.record] if _ended(core.record, limit) else [] for core in cores
+        ]
+        live = [q for q in range(len(teams)) if not records[q]]
         pool = self._pool
         for j in range(m):
             futures = []
             for q in live:
                 core = cores[q]
+                b = teams[q]
                 if interpolate:
-                    previous = self._previous[teams[q]]
+                    previous = self._previous[b]
                     value = previous + (j + 1) / m * (scaled[q] - previous)
                 else:
-                    value = scaled[q]
-                core.command(core.residual(value))
+                    value = scaled[q].copy()
+                value[:, feet] = self._footstep_sum[b] / self._footstep_count[b][:, None]
+                core.command(core.residual(value, yaws[q]))
                 if pool is not None:
                     futures.append(pool.submit(core.advance))
                 else:
@@ -228,6 +283,12 @@ class CarryBatch:
             for q in live:
                 record = cores[q].conclude()
                 records[q].append(record)
+                if record.unstable is None:  # footsteps were planned: a new average begins
+                    b = teams[q]
+                    for i, walking in enumerate(record.diagnostics.walking):
+                        if walking.footsteps_planned:
+                            self._footstep_sum[b, i] = scaled[q, i, feet]
+                            self._footstep_count[b, i] = 1
                 if termination_reason(record, limit) is None:
                     still.append(q)
             live = still
@@ -259,7 +320,7 @@ class CarryBatch:
         reason = termination_reason(last, cfg.max_internal_force)
         profile = core.profile.totals
         w0 = time.perf_counter()
-        out.observations[q] = observe(core)
+        out.observations[q] = observe(core, self._roles[b])
         w1 = time.perf_counter()
         profile["observation"] += w1 - w0
         force_error = np.stack(
@@ -285,7 +346,7 @@ class CarryBatch:
                 actions=clipped,
             ),
             cfg,
-            core.own_pair,
+            core.own_labels,
         )
         rewards = sum(terms.values())
         if reason is None and not np.all(np.isfinite(rewards)):
@@ -303,25 +364,47 @@ class CarryBatch:
         out.reasons[q] = reason
         out.times[q] = core.time
         out.zmp_margins[q] = last.margins
-        out.internal_force_error[q] = force_error[-1, core.own_pair]
+        out.internal_force_error[q] = force_error[-1, core.own_labels].max(axis=1)
 
     # ------------------------------------------------------------------ state of a team
     def state(self, b: int) -> np.ndarray:
-        """Team ``b``'s global state for centralised critics (float32, non-finite → 0): all
-        qpos and qvel, the object reference, the time, the real object mass, the push acting."""
-        core = self.cores[b]
-        data = core.data
-        last_start = core.time - core.config.control_period
-        push = core.push if core.time > 0 and core.push_on(last_start) else np.zeros(3)
-        reference = core.team.object_reference(core.time)
-        mass = core.nominal_mass * core.perturbation.mass_factor
-        state = np.concatenate([data.qpos, data.qvel, reference, [core.time, mass], push])
-        return np.nan_to_num(state, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
+        """Team ``b``'s state for centralised critics (:mod:`coop_envs.envs.state`)."""
+        return team_state(self.cores[b], self._previous[b])
 
     @property
     def state_size(self) -> int:
         core = self.cores[0]
-        return core.nq + core.nv + 3 + 1 + 1 + 3
+        return state_size(self.n, core.nq, core.nv)
+
+    def snapshot(self, b: int) -> TeamSnapshot:
+        """Team ``b`` between two decision steps, copied: :meth:`restore` continues from it."""
+        return TeamSnapshot(
+            self.cores[b].snapshot(),
+            self.rngs[b].bit_generator.state,
+            int(self.cycles[b]),
+            self._previous[b].copy(),
+            None if self._force_error_last[b] is None else self._force_error_last[b].copy(),
+            self._roles[b].copy(),
+            self._footstep_sum[b].copy(),
+            self._footstep_count[b].copy(),
+        )
+
+    def restore(self, b: int, snapshot: TeamSnapshot) -> np.ndarray:
+        """Put team ``b`` where ``snapshot`` was taken (in this batch or another one of an equal
+        configuration): its next decision step is the one that followed the snapshot, bit for
+        bit. Returns its (n, size) observations."""
+        if not isinstance(snapshot, TeamSnapshot):
+            raise TypeError(f"snapshot must be a TeamSnapshot, got {type(snapshot).__name__}")
+        self.cores[b].restore(snapshot.core)
+        self.rngs[b].bit_generator.state = snapshot.rng_state
+        self.cycles[b] = snapshot.cycles
+        self._previous[b] = snapshot.previous
+        last = snapshot.force_error_last
+        self._force_error_last[b] = None if last is None else last.copy()
+        self._roles[b] = snapshot.roles
+        self._footstep_sum[b] = snapshot.footstep_sum
+        self._footstep_count[b] = snapshot.footstep_count
+        return observe(self.cores[b], self._roles[b])
 
     def close(self) -> None:
         """Stop the physics threads (the batch cannot step afterwards)."""

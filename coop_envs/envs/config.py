@@ -1,6 +1,6 @@
 """Configuration of the carrying environment: one frozen dataclass, validated at construction.
 
-Every keyword argument of :func:`coop_envs.carry_v0.parallel_env` and of the Gymnasium ids is a
+Every keyword argument of :func:`coop_envs.carry_v1.parallel_env` and of the Gymnasium ids is a
 field of :class:`EnvConfig`; invalid combinations raise :class:`EnvConfigError` with a message
 that says what was wrong and what would be valid.
 """
@@ -23,7 +23,7 @@ __all__ = [
     "EnvConfigError",
 ]
 
-ACTION_SIZE = 21  # per agent: 2 hands × 6D stick residual + (Δx, Δy, Δψ) + its 6D internal wrench
+ACTION_SIZE = 22  # per agent: 2 hands × 6D + (Δx, Δy, Δψ) + a 6D internal wrench + a gain
 HOLD_MODES = ("hold", "interpolate")
 OUT_OF_RANGE = ("clip", "error")
 RENDER_MODES = ("human", "rgb_array")
@@ -89,13 +89,20 @@ class EnvConfig:
         decision_period: the agents' period [s], an integer multiple of ``control_period``.
         residual_mode: ``"hold"`` (zero-order hold of the residual over the decision period) or
             ``"interpolate"`` (linear from the previous residual to the new one).
+        settle_time: how long the analytic controller runs alone at each reset before the
+            agents' first decision [s], an integer multiple of ``control_period`` (0: none).
+            The default is the metrics' settle time (docs/design.md, "Settle time"): the
+            grasp's landing transient of ≈ 450 N, which no agent can act on, is then neither
+            rewarded nor penalised.
         carry_config: gains of the team controller (its walking period is set to
             ``control_period``); None: the defaults.
 
     Action scaling (an action component of 1 means the bound):
-        hand_position_bound [m]: one number, or (x, y, z) in {W}; hand_rotation_bound [rad],
+        hand_position_bound [m]: one number, or (x, y, z) in the ego frame (x forward, z up);
+        hand_rotation_bound [rad],
         footstep_position_bound [m], footstep_yaw_bound [rad], internal_force_bound [N],
-        internal_moment_bound [N·m].
+        internal_moment_bound [N·m], force_gain_bound (a fraction of the force law's gains
+        K_F, in [0, 1): the gain action a scales them by 1 + a·bound).
         The hand bounds are small because the hands hold the object firmly: the grasp is
         ≈1e6 N/m stiff vertically and ≈1e5 N/m horizontally (measured, see
         :mod:`coop_envs.controllers.symmetry`), so a hand-reference residual of δ moves the
@@ -123,14 +130,14 @@ class EnvConfig:
             (10 kN by default: two orders of magnitude above the 40–100 N internal-force peaks of
             the analytic controller, so that only a grasp being torn ends an episode).
         fall_height_fraction, fall_tilt_limit: :class:`~coop_envs.metrics.FallCriterion`.
-        max_cycles: truncation after this many decision steps.
+        max_cycles: truncation after this many decision steps (after ``settle_time``).
 
     Randomisation at each reset (from the seed; draws in the order of
     :func:`baselines.evaluate.run_carry` first, the extras after):
         mass_factor_range: the real object mass is the nominal one times U(low, high).
         push_force: a horizontal push on the object [N], for ``push_duration`` [s], in a random
-            direction at a random time in the middle third of the episode (``max_cycles``
-            decision periods); 0 disables it.
+            direction at a random time in the middle third of the episode
+            (:attr:`episode_duration`, from the reset); 0 disables it.
         grasp_offset: each object-side grasp point moved by U(−a, a) per axis [m] (a firm grasp
             made at a slightly wrong place: it loads the grasp with an internal wrench).
         initial_joint_noise: each robot's joints moved by U(−a, a) [rad] (legs by two thirds
@@ -153,6 +160,7 @@ class EnvConfig:
     control_period: float = 0.005
     decision_period: float = 0.02
     residual_mode: str = "hold"
+    settle_time: float = 0.3
     carry_config: CarryConfig | None = None
     hand_position_bound: float | tuple[float, float, float] = (5e-4, 5e-4, 1e-4)
     hand_rotation_bound: float = 2e-3
@@ -160,6 +168,7 @@ class EnvConfig:
     footstep_yaw_bound: float = 0.1
     internal_force_bound: float = 10.0
     internal_moment_bound: float = 1.0
+    force_gain_bound: float = 0.5
     out_of_range: str = "clip"
     tracking_weight: float = 1.0
     internal_spike_weight: float = 1.0
@@ -213,6 +222,20 @@ class EnvConfig:
                     f"{upper} ({a} s) must be an integer multiple of {lower} ({b} s), "
                     f"e.g. {k * b:.6g} s or {(k + 1) * b:.6g} s"
                 )
+        if not (
+            isinstance(self.settle_time, (int, float))
+            and math.isfinite(self.settle_time)
+            and self.settle_time >= 0
+        ):
+            raise EnvConfigError(
+                f"settle_time must be a number of seconds ≥ 0, got {self.settle_time!r}"
+            )
+        if self.settle_time > 0 and _integer_ratio(self.settle_time, self.control_period) is None:
+            k = max(1, math.floor(self.settle_time / self.control_period))
+            raise EnvConfigError(
+                f"settle_time ({self.settle_time} s) must be an integer multiple of "
+                f"control_period ({self.control_period} s), e.g. {k * self.control_period:.6g} s"
+            )
         if self.residual_mode not in HOLD_MODES:
             raise EnvConfigError(
                 f"residual_mode must be one of {list(HOLD_MODES)}, got {self.residual_mode!r}"
@@ -239,6 +262,7 @@ class EnvConfig:
             "footstep_yaw_bound",
             "internal_force_bound",
             "internal_moment_bound",
+            "force_gain_bound",
             "tracking_weight",
             "internal_spike_weight",
             "internal_rate_weight",
@@ -267,6 +291,11 @@ class EnvConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise EnvConfigError(f"{name} must be a finite number > 0, got {value!r}")
+        if self.force_gain_bound >= 1.0:
+            raise EnvConfigError(
+                f"force_gain_bound must be < 1 (the gains stay positive), got "
+                f"{self.force_gain_bound}"
+            )
         if not 0.0 <= self.team_ratio <= 1.0:
             raise EnvConfigError(f"team_ratio must lie in [0, 1], got {self.team_ratio}")
         if not 0.0 < self.fall_height_fraction < 1.0:
@@ -325,9 +354,15 @@ class EnvConfig:
         return _integer_ratio(self.decision_period, self.control_period)
 
     @property
+    def settle_periods(self) -> int:
+        """Control periods of ``settle_time``."""
+        return 0 if self.settle_time == 0 else _integer_ratio(self.settle_time, self.control_period)
+
+    @property
     def episode_duration(self) -> float:
-        """``max_cycles`` decision periods [s]."""
-        return self.max_cycles * self.decision_period
+        """From the reset to truncation: ``settle_time`` and ``max_cycles`` decision periods
+        [s]."""
+        return self.settle_time + self.max_cycles * self.decision_period
 
     @classmethod
     def from_kwargs(cls, **kwargs) -> EnvConfig:

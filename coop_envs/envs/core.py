@@ -24,6 +24,7 @@ same seed when ``max_cycles · decision_period`` equals ``run_carry``'s ``durati
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import time
@@ -41,7 +42,8 @@ from coop_envs.controllers.carry import (
     TeamResidual,
     carry_basis,
 )
-from coop_envs.envs.config import ACTION_SIZE, EnvConfig, EnvConfigError
+from coop_envs.envs.config import EnvConfig, EnvConfigError
+from coop_envs.envs.observations import own_labels
 from coop_envs.metrics import FallCriterion
 from coop_envs.robot import constants as C
 from coop_envs.robot.model import HumanoidModel
@@ -56,6 +58,7 @@ from coop_envs.walking.support import SoleGeometry, zmp_margin
 __all__ = [
     "CarryCore",
     "CoreProfile",
+    "CoreSnapshot",
     "PeriodRecord",
     "Perturbation",
     "robot_readings",
@@ -100,6 +103,29 @@ class PeriodRecord(NamedTuple):
     soles: np.ndarray  # (n, 2, 3) ground-truth sole poses
     object_reference: np.ndarray  # (3,) r_O^des at ``time``
     fell: np.ndarray  # (n,) bool, cumulative since the reset
+
+
+_SNAPSHOT_ATTRIBUTES = (
+    "team",
+    "fell",
+    "reading",
+    "period_index",
+    "time",
+    "record",
+    "com",
+    "com_velocity",
+)
+"""What changes during an episode besides the MuJoCo data; the rest follows from the
+configuration and the perturbation drawn at the reset."""
+
+
+class CoreSnapshot(NamedTuple):
+    """A :class:`CarryCore` at the end of a control period (:meth:`CarryCore.snapshot`)."""
+
+    config: EnvConfig
+    perturbation: Perturbation
+    data: mujoco.MjData  # a copy of the whole MuJoCo data
+    attributes: dict  # deep copies of the attributes in _SNAPSHOT_ATTRIBUTES
 
 
 class CoreProfile:
@@ -155,9 +181,20 @@ class CarryCore:
             raise ValueError(f"duration must be a positive number of seconds, got {duration}")
         self.basis = carry_basis(self.n)
         self.n_internal = 6 * (self.p - 1)
-        self.own_pair = np.array(
-            [self.basis.index(f"{2 * i + 1}{2 * i + 2}") for i in range(self.n)]
-        )
+        # (n, m) the labels that involve each robot's hands, its own arm pair first, then its
+        # robot label (the one joining it to its partner: AB for robots A and B), …
+        self.own_labels = np.array([own_labels(self.basis.labels, i) for i in range(self.n)])
+        self.robot_label = self.own_labels[:, 1]
+        L = self.p - 1
+        # (L, n) averages of the agents' residuals onto the labels they act on
+        self._label_average = np.zeros((L, self.n))
+        self._gain_average = np.zeros((L, self.n))
+        for i in range(self.n):
+            self._label_average[self.robot_label[i], i] = 1.0
+            self._gain_average[self.own_labels[i], i] = 1.0
+        for average in (self._label_average, self._gain_average):
+            counts = average.sum(axis=1, keepdims=True)
+            np.divide(average, counts, out=average, where=counts > 0)
         if humanoid is None:
             humanoid = HumanoidModel(config.robot)
         elif Path(humanoid.path).name != Path(HumanoidModel.resolve(config.robot)).name:
@@ -247,8 +284,10 @@ class CarryCore:
         """Start a new episode: the drawn object mass and perturbations applied to the scene
         compiled at construction (the same ``model`` and ``data`` objects every episode), a new
         team controller."""
+        self._start(self._draw(rng))
+
+    def _start(self, perturbation: Perturbation) -> None:
         cfg = self.config
-        perturbation = self._draw(rng)
         mass = self.nominal_mass * perturbation.mass_factor
         self.scene = scene = self._scene
         self.model = model = scene.model
@@ -295,6 +334,43 @@ class CarryCore:
         self.record = None
         self.com = data.subtree_com[self.waists].copy()  # (n, 3) [m]
         self.com_velocity = np.zeros((n, 3))
+
+    # ------------------------------------------------------------------ snapshots
+    def snapshot(self) -> CoreSnapshot:
+        """Everything the episode's future depends on, copied (:class:`CoreSnapshot`)."""
+        if self.scene is None:
+            raise RuntimeError("call reset() before snapshot()")
+        data = mujoco.MjData(self.model)
+        mujoco.mj_copyData(data, self.model, self.data)
+        return CoreSnapshot(
+            self.config,
+            self.perturbation,
+            data,
+            copy.deepcopy(
+                {name: getattr(self, name) for name in _SNAPSHOT_ATTRIBUTES}, self._shared()
+            ),
+        )
+
+    def _shared(self) -> dict:
+        """A deepcopy memo that keeps the read-only Pinocchio model (and its parts) shared."""
+        shared = [self.humanoid, *vars(self.humanoid).values()]
+        return {id(value): value for value in shared}
+
+    def restore(self, snapshot: CoreSnapshot) -> None:
+        """Continue from ``snapshot`` (of this core or of another one with an equal
+        configuration): the next :meth:`control_step` is the one that followed the snapshot,
+        bit for bit. The snapshot stays usable."""
+        if not isinstance(snapshot, CoreSnapshot):
+            raise TypeError(f"snapshot must be a CoreSnapshot, got {type(snapshot).__name__}")
+        if snapshot.config != self.config:
+            raise ValueError(
+                "the snapshot was taken under another EnvConfig; restore it into a core built "
+                "with an equal configuration"
+            )
+        self._start(snapshot.perturbation)
+        mujoco.mj_copyData(self.data, self.model, snapshot.data)
+        for name, value in copy.deepcopy(snapshot.attributes, self._shared()).items():
+            setattr(self, name, value)
 
     # ------------------------------------------------------------------ queries
     def sole_poses(self) -> np.ndarray:
@@ -421,14 +497,33 @@ class CarryCore:
         return self.record
 
     # ------------------------------------------------------------------ the agents' residual
-    def residual(self, scaled: np.ndarray) -> TeamResidual:
-        """A :class:`TeamResidual` from (n, 21) physical residuals (all-zero blocks → None, so a
-        zero action is the analytic controller bit for bit)."""
-        hands = scaled[:, :12].reshape(self.p, 6)
+    def residual(self, scaled: np.ndarray, yaws: np.ndarray) -> TeamResidual:
+        """A :class:`TeamResidual` from the agents' (n, 22) physical residuals, each robot's in
+        its ego frame (yaw ``yaws[i]`` about z: the frame of its observation), as
+        :class:`~coop_envs.envs.parallel_env.CarryParallelEnv` documents them: the hand and
+        internal-wrench vectors turned into {W}; each agent's internal wrench on its robot
+        label (:attr:`robot_label`), averaged over the agents that share it; each agent's gain
+        fraction on every label that involves its hands, averaged likewise. All-zero blocks
+        give None, so a zero action is the analytic controller bit for bit."""
+        n = self.n
+        c, s = np.cos(yaws), np.sin(yaws)
+        rotations = np.zeros((n, 3, 3))
+        rotations[:, 0, 0], rotations[:, 0, 1] = c, -s
+        rotations[:, 1, 0], rotations[:, 1, 1] = s, c
+        rotations[:, 2, 2] = 1.0
+        hands = scaled[:, :12]
+        if np.any(hands):
+            vectors = hands.reshape(n, 4, 3)
+            hands = np.einsum("nij,nkj->nki", rotations, vectors).reshape(self.p, 6)
+        else:
+            hands = None
         feet = scaled[:, 12:15]
-        internal = scaled[:, 15:ACTION_SIZE]
-        return TeamResidual(
-            hands if np.any(hands) else None,
-            feet if np.any(feet) else None,
-            internal if np.any(internal) else None,
-        )
+        internal = scaled[:, 15:21]
+        if np.any(internal):
+            world = np.einsum("nij,nkj->nki", rotations, internal.reshape(n, 2, 3)).reshape(n, 6)
+            internal = self._label_average @ world  # (p − 1, 6)
+        else:
+            internal = None
+        gains = scaled[:, 21]
+        gains = 1.0 + self._gain_average @ gains if np.any(gains) else None
+        return TeamResidual(hands, feet if np.any(feet) else None, internal, gains)

@@ -1,5 +1,5 @@
-"""The single-agent centralised Gymnasium view of ``carry_v0`` (ids ``coop_envs/CoopCarry-v0``
-and ``coop_envs/CoopCarry4-v0``), for single-agent libraries."""
+"""The single-agent centralised Gymnasium view of ``carry_v1`` (ids ``coop_envs/CoopCarry-v1``
+and ``coop_envs/CoopCarry4-v1``), for single-agent libraries."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ __all__ = ["CoopCarryEnv"]
 
 
 class CoopCarryEnv(gym.Env):
-    """All humanoids of ``carry_v0`` driven by one agent.
+    """All humanoids of ``carry_v1`` driven by one agent.
 
     ## Description
     The environment of :class:`~coop_envs.envs.parallel_env.CarryParallelEnv` (its docstring
@@ -25,7 +25,7 @@ class CoopCarryEnv(gym.Env):
     arguments), seen by one centralised agent.
 
     ## Action space
-    ``Box(-1, 1, (21·n,), float32)``: the agents' actions concatenated in agent order,
+    ``Box(-1, 1, (22·n,), float32)``: the agents' actions concatenated in agent order,
     ``humanoid_0`` first (:meth:`split_action` maps back).
 
     ## Observation space
@@ -41,7 +41,7 @@ class CoopCarryEnv(gym.Env):
     at ``max_cycles``.
 
     ## Arguments
-    As ``carry_v0.parallel_env`` (``gymnasium.make(id, **kwargs)`` forwards them).
+    As ``carry_v1.parallel_env`` (``gymnasium.make(id, **kwargs)`` forwards them).
 
     ## Version history
     * v0: initial version.

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from coop_envs.envs.batch import ACTION_STRUCTURE, CarryBatch, InvalidActionError
+from coop_envs.envs.batch import ACTION_STRUCTURE, CarryBatch, InvalidActionError, TeamSnapshot
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore
 from coop_envs.envs.observations import observation_bounds, observation_structure
@@ -20,7 +20,7 @@ __all__ = ["ACTION_STRUCTURE", "CarryParallelEnv", "InvalidActionError"]
 
 class CarryParallelEnv(ParallelEnv):
     """Humanoids carrying one box together; each humanoid is an agent that adds a bounded
-    residual to the analytic symmetry-type team controller (``carry_v0``).
+    residual to the analytic symmetry-type team controller (``carry_v1``).
 
     ## Description
     Two (or four) HRP-2-class humanoids hold a box with firm grasps (welded hands) and carry it
@@ -30,41 +30,61 @@ class CarryParallelEnv(ParallelEnv):
     ``control_period``; the agents act every ``decision_period`` and their residual is held
     (or interpolated) in between. **A zero action reproduces the analytic controller exactly**
     (the trajectory of ``baselines.evaluate.run_carry`` with the same seed and
-    ``duration = max_cycles · decision_period``).
+    ``duration = settle_time + max_cycles · decision_period``).
 
     ## Action space
-    ``Box(-1, 1, (21,), float32)`` per agent, each component scaled by its bound:
+    ``Box(-1, 1, (22,), float32)`` per agent, each component scaled by its bound:
 
     =====  =================================  ===========================  ========================
     index  residual                           bound (argument)             unit, frame
     =====  =================================  ===========================  ========================
-    0–2    right hand reference position δr   ``hand_position_bound``      m, {W} (x, y, z)
-    3–5    right hand reference rotation δφ   ``hand_rotation_bound``      rad, exp(δφ) on the left
-    6–8    left hand reference position δr    ``hand_position_bound``      m, {W} (x, y, z)
-    9–11   left hand reference rotation δφ    ``hand_rotation_bound``      rad
+    0–2    right hand reference position δr   ``hand_position_bound``      m, ego (x, y, z)
+    3–5    right hand reference rotation δφ   ``hand_rotation_bound``      rad, ego, exp(δφ) left
+    6–8    left hand reference position δr    ``hand_position_bound``      m, ego
+    9–11   left hand reference rotation δφ    ``hand_rotation_bound``      rad, ego
     12     next footstep Δx                   ``footstep_position_bound``  m, planner reference
     13     next footstep Δy                   ``footstep_position_bound``  m, planner reference
     14     next footstep Δψ                   ``footstep_yaw_bound``       rad
-    15–17  own arm pair internal force f^I    ``internal_force_bound``     N, added to F^I,des
-    18–20  own arm pair internal moment m^I   ``internal_moment_bound``    N·m, added to F^I,des
+    15–17  internal force f^I, robot label    ``internal_force_bound``     N, ego, added to F^I,des
+    18–20  internal moment m^I, robot label   ``internal_moment_bound``    N·m, ego
+    21     force-law gain                     ``force_gain_bound``         K_F × (1 + a·bound)
     =====  =================================  ===========================  ========================
 
-    The hand residuals act on the virtual-stick references of the robot's hands, the footstep
-    residual on its footstep planner's reference pose, the internal-wrench residual on the
-    setpoint of its own arm pair (F12 for humanoid_0, F34 for humanoid_1, …) — see
-    :class:`~coop_envs.controllers.carry.TeamResidual`. Out-of-range actions: with
+    *Ego* is the frame of the agent's observation: its planned stance sole at the decision
+    (x forward, z up), so a residual means the same to every robot of a shared policy. The
+    hand residuals act on the virtual-stick references of the robot's hands (held for the
+    decision, not fed back into the law). The footstep residual offsets the footstep planner's
+    reference pose when the robot plans its next footstep (at each touch-down): the average of
+    the residuals of the decisions since its previous footstep, so each decision counts and one
+    decision's share is its fraction of the step. The internal-wrench residual is added to the
+    setpoint of the agent's *robot label*, the internal wrench between its robot and its
+    partner (F_AB for humanoids 0 and 1, F_CD for 2 and 3), where the touch-down spikes are;
+    two agents on one label give their mean. The gain residual scales the force law's gains
+    (6.86) on every label that involves the agent's hands (mean over the agents on a label):
+    the law reacts faster or slower, for instance around a touch-down that the observation's
+    ``touch_down`` announces. See :class:`~coop_envs.controllers.carry.TeamResidual`.
+    Out-of-range actions: with
     ``out_of_range="clip"`` (default) finite components outside [−1, 1] are clipped, with
     ``"error"`` they raise :class:`InvalidActionError`. NaN or inf, a wrong shape, or a missing
     or extra agent key always raise :class:`InvalidActionError`.
 
     ## Observation space
     A float32 ``Box`` per agent, laid out by :attr:`observation_structure` (the table of
-    :mod:`coop_envs.envs.observations`): IMU orientation and angular velocity, joint positions
-    and velocities, hand wrenches, ZMP, its margin and the support feet relative to the stance
-    sole, CoM position and velocity, gait phase, object pose and twist error against the
-    reference, the team's internal-wrench error and the analytic controller's nominal
-    commands. :meth:`state` is the global state for centralised critics: all qpos and qvel,
-    the object reference, the time, the real object mass and the push force acting.
+    :mod:`coop_envs.envs.observations`). It is the analytic controller's own view, sensors
+    and plan, no simulator ground truth, in the frame of the robot's planned stance sole: IMU,
+    joints, hand wrenches, the measured ZMP and its margin to the planned support, the
+    estimated CoM, the gait's phase and timing (phase fraction, time to each foot's next
+    lift-off and touch-down, the next footstep), the pattern's planned CoM and ZMP up to
+    0.4 s ahead, the agent's role (its place at the object), the object's pose error as the
+    hands see it, the team's internal-wrench error with the agent's own labels first, and the
+    analytic hand references.
+
+    ## State
+    :meth:`state` (``state_space``) is the team's state for centralised critics
+    (:mod:`coop_envs.envs.state`): the physics, the hidden draws, the ground truth the
+    observations leave out, and the analytic controller's internal state.
+    :meth:`snapshot` and :meth:`restore` copy the episode exactly: a restored environment,
+    this one or a fresh one with the same arguments, takes the same next step bit for bit.
 
     ## Rewards
     Per agent, over the decision step (:mod:`coop_envs.envs.rewards` for the formulas)::
@@ -79,6 +99,9 @@ class CarryParallelEnv(ParallelEnv):
     object mass (nominal × U(``mass_factor_range``), the controller assumes the nominal one),
     a push of ``push_force`` N for ``push_duration`` s in a random direction at a random time
     in the middle third of the episode, and optionally grasp-point offsets and joint noise.
+    :meth:`reset` then runs the analytic controller alone for ``settle_time`` (0.3 s): the
+    grasp's landing transient is over before the agents' first decision, so no reward counts
+    it.
 
     ## Episode end
     Termination (all agents together, :mod:`coop_envs.envs.termination`, the reason in
@@ -101,11 +124,14 @@ class CarryParallelEnv(ParallelEnv):
     :meth:`reset` on the copy before stepping it.
 
     ## Version history
-    * v0: initial version.
+    * v1: the controller's view as the observation (sensor-only, ego frame, gait timing, plan
+      preview, role, own labels first), ``state()`` with the controller's state,
+      ``snapshot``/``restore``, the episode starting after ``settle_time``.
+    * v0: initial version (removed).
     """
 
     metadata: ClassVar[dict] = {
-        "name": "carry_v0",
+        "name": "carry_v1",
         "render_modes": ["human", "rgb_array"],
         "is_parallelizable": True,
         "render_fps": 50,
@@ -128,7 +154,7 @@ class CarryParallelEnv(ParallelEnv):
         self.observation_spaces = {a: self._observation_space for a in self.possible_agents}
         self.action_spaces = {a: self._action_space for a in self.possible_agents}
         self.state_space = spaces.Box(-np.inf, np.inf, (self.batch.state_size,), dtype=np.float32)
-        self.action_scale = self.batch.action_scale  # (21,) physical units per unit action
+        self.action_scale = self.batch.action_scale  # (22,) physical units per unit action
         self._renderer = Renderer(cfg) if cfg.render_mode is not None else None
 
     @property
@@ -217,6 +243,21 @@ class CarryParallelEnv(ParallelEnv):
 
     def state(self) -> np.ndarray:
         return self.batch.state(0)
+
+    def snapshot(self) -> TeamSnapshot:
+        """The episode between two steps, copied (:meth:`CarryBatch.snapshot`)."""
+        if self.core.scene is None:
+            raise RuntimeError("call reset() before snapshot()")
+        return self.batch.snapshot(0)
+
+    def restore(self, snapshot: TeamSnapshot) -> dict:
+        """Continue the episode of ``snapshot`` (taken from this environment or one made with
+        the same arguments); returns the agents' observations at that point."""
+        observations = self.batch.restore(0, snapshot)
+        self.agents = list(self.possible_agents)
+        if self._renderer is not None:
+            self._renderer.reset(self.core)
+        return {a: observations[i] for i, a in enumerate(self.agents)}
 
     def render(self):
         if self.render_mode is None:

@@ -7,8 +7,10 @@ Over one decision step (its control periods k, each ending with the metrics of
 
 for the terms that have an individual version (β = ``team_ratio``), and the team value alone
 for ``tracking``. With e_r the object position error at the end of the step, e_f the internal-
-force error ‖f^I − f^I,des‖ (individual: the robot's own arm pair, e.g. F12 for robot 0; team:
-the largest over the basis' internal wrenches), m_i the robot's ZMP margin and a_i its action:
+force error ‖f^I − f^I,des‖ (individual: the largest over the labels that involve the robot's
+hands, :func:`~coop_envs.envs.observations.own_labels`, e.g. F12 and F_AB for robot 0 of two;
+team: the largest over the basis' internal wrenches, as the metric's team peak), m_i the
+robot's ZMP margin and a_i its action:
 
 =====================  ==============================================================  ==========
 term                   unscaled value                                                  team value
@@ -19,11 +21,12 @@ term                   unscaled value                                           
 ``zmp_margin``         min(m, cap)/cap for m ≥ 0, −slope·min(−m, cap)/cap below         mean
                        (m = min_k m_k: the penalty saturates at −slope)
 ``fall``               −1 if the robot fell, else 0                                    −1 if any
-``effort``             −mean(a_i²) (a_i the clipped action in [−1, 1]^21)              (individual)
+``effort``             −mean(a_i²) (a_i the clipped action in [−1, 1]^22)              (individual)
 =====================  ==============================================================  ==========
 
 Every weighted term is reported as ``infos[agent]["reward_<term>"]``; they sum to the reward.
 A robot without a valid ZMP in the whole step (both feet unloaded) gets ``zmp_margin`` 0.
+Nothing before the environment's ``settle_time`` counts: the episode starts after it.
 """
 
 from __future__ import annotations
@@ -45,7 +48,7 @@ class RewardInput(NamedTuple):
     # previous step's last period (for the rate), rows 1… this step's periods
     margins: np.ndarray  # (K, n) ZMP margins [m], NaN without a valid ZMP
     fell: np.ndarray  # (n,) bool
-    actions: np.ndarray  # (n, 21) clipped actions
+    actions: np.ndarray  # (n, 22) clipped actions
 
 
 def tracking(error: float, scale: float) -> float:
@@ -72,8 +75,9 @@ def effort(actions: np.ndarray) -> np.ndarray:
     return -np.mean(actions**2, axis=1)
 
 
-def reward_terms(x: RewardInput, config, own_pair: np.ndarray) -> dict[str, np.ndarray]:
-    """Weighted terms, each (n,): ``{term: w_term · term_i}`` (module docstring)."""
+def reward_terms(x: RewardInput, config, own_labels: np.ndarray) -> dict[str, np.ndarray]:
+    """Weighted terms, each (n,): ``{term: w_term · term_i}`` (module docstring);
+    ``own_labels`` (n, m): the labels that involve each robot's hands."""
     c = config
     beta = c.team_ratio
     n = x.fell.shape[0]
@@ -90,8 +94,8 @@ def reward_terms(x: RewardInput, config, own_pair: np.ndarray) -> dict[str, np.n
     fell = fall(x.fell)
     unscaled = {
         "tracking": np.full(n, tracking(x.position_error, c.tracking_scale)),
-        "internal_spike": mix(spike[own_pair], float(spike.min())),
-        "internal_rate": mix(rate[own_pair], float(rate.min())),
+        "internal_spike": mix(spike[own_labels].min(axis=1), float(spike.min())),
+        "internal_rate": mix(rate[own_labels].min(axis=1), float(rate.min())),
         "zmp_margin": mix(margin, float(margin.mean())),
         "fall": mix(fell, float(fell.min())),
         "effort": effort(x.actions),

@@ -3,7 +3,7 @@
 
 ::
 
-    envs = gymnasium.make_vec("coop_envs/CoopCarry-v0", num_envs=16)  # or CoopCarry4-v0
+    envs = gymnasium.make_vec("coop_envs/CoopCarry-v1", num_envs=16)  # or CoopCarry4-v1
     obs, infos = envs.reset(seed=0)  # team i resets with seed 0 + i
 
 Each sub-environment is one team seen as :class:`~coop_envs.envs.gym_env.CoopCarryEnv` sees it
@@ -41,8 +41,8 @@ def _gymnasium_autoreset_mode(name: str):
 
 
 class CoopCarryVectorEnv(VectorEnv):
-    """B carrying teams stepped together (``gymnasium.make_vec`` of ``coop_envs/CoopCarry-v0``
-    and ``coop_envs/CoopCarry4-v0``).
+    """B carrying teams stepped together (``gymnasium.make_vec`` of ``coop_envs/CoopCarry-v1``
+    and ``coop_envs/CoopCarry4-v1``).
 
     ## Spaces
     ``single_observation_space`` and ``single_action_space`` are those of

@@ -467,6 +467,23 @@ class WalkingPatternGenerator:
                 touch_down[foot] = (entry.end - 1 - k) * period
         return GaitTiming(fraction, remaining, lift_off, touch_down, next_footstep)
 
+    def planned_ahead(self, samples) -> tuple[np.ndarray, np.ndarray]:
+        """The pattern's planned CoM and ZMP reference ``samples`` periods ahead of the current
+        sample, each (len(samples), 2) [m], as planned now: the preview controller rolled out
+        from its state (:meth:`ZmpPreviewController.predict`), the reference held at its last
+        planned value beyond the plan (as :meth:`step` holds it). ``samples``: integers ≥ 1."""
+        ahead = np.asarray(samples)
+        if ahead.ndim != 1 or ahead.size == 0 or not np.issubdtype(ahead.dtype, np.integer):
+            raise ValueError(f"samples must be a non-empty 1-D sequence of integers, got {samples}")
+        if ahead.min() < 1:
+            raise ValueError(f"samples must be ≥ 1 (periods ahead), got {ahead.tolist()}")
+        row = self._k - self._plan_start
+        last = int(ahead.max())
+        rows = row + np.arange(last + self.preview.window_length - 1)
+        zmp = self._plan.zmp[np.minimum(rows, self._plan.zmp.shape[0] - 1)]
+        com = self.preview.predict(zmp, last)
+        return com[ahead - 1], zmp[ahead].copy()
+
     def zmp_window(self) -> np.ndarray:
         """(N + 1, 2) ZMP reference from the current sample on, as planned now (a view)."""
         row = self._k - self._plan_start

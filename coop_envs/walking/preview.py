@@ -201,6 +201,36 @@ class ZmpPreviewController:
         if error_sum is not None:
             self._error_sum[:] = as_finite_array(error_sum, (2,), "error_sum")
 
+    def predict(self, zmp_reference, steps: int) -> np.ndarray:
+        """The CoM ground positions of the next ``steps`` periods, (steps, 2) [m], if the
+        controller went on from its current state with the references ``zmp_reference``; the
+        controller's own state is left as it is.
+
+        Args:
+            zmp_reference: (steps + N, 2) [m]: row j the reference j periods ahead of the
+                current sample (so that each of the ``steps`` calls of :meth:`step` it stands
+                for gets its window of N + 1 rows).
+            steps: periods to predict, ≥ 1.
+        """
+        window = np.asarray(zmp_reference, dtype=float)
+        n = self._window - 1
+        if not (isinstance(steps, int) and steps >= 1) or window.shape != (steps + n, 2):
+            raise ValueError(
+                f"predict needs steps ≥ 1 and zmp_reference of shape (steps + N, 2) = "
+                f"({steps} + {n}, 2), got steps={steps!r} and {window.shape}"
+            )
+        # the preview sums of every future step at once: Σ_j G_d(j) p_ref(i + j), j = 1…N
+        previews = np.lib.stride_tricks.sliding_window_view(window[1:], n, axis=0) @ self._gd
+        x = self._x.copy()
+        error_sum = self._error_sum.copy()
+        out = np.empty((steps, 2))
+        for i in range(steps):
+            error_sum += self._c @ x - window[i]
+            jerk = -self._gi * error_sum - self._gx @ x - previews[i]
+            x = self._a @ x + self._b * jerk
+            out[i] = x[0]
+        return out
+
     def step(self, zmp_reference) -> PreviewState:
         """Advance one period T with the reference window ``p_ref(k), …, p_ref(k + N)``.
 

@@ -1,4 +1,4 @@
-"""``carry_v0``: humanoids carrying one box, each an agent adding a residual to the analytic
+"""``carry_v1``: humanoids carrying one box, each an agent adding a residual to the analytic
 symmetry-type team controller (:class:`~coop_envs.envs.parallel_env.CarryParallelEnv` documents
 spaces, rewards and arguments).
 

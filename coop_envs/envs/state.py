@@ -1,0 +1,178 @@
+"""The team's state for centralised critics (``state()`` of ``carry_v1``): layout and assembly.
+
+One float32 vector per team: the physics, the task's hidden draws, the privileged quantities
+the agents' observations leave out (ground truth), and the analytic controller's own state,
+the variables it carries from one control period to the next. Together they determine the
+episode's future; :meth:`~coop_envs.envs.core.CarryCore.snapshot` holds the same content
+exactly (the controller's plan as Python objects) and restores it
+(docs/design.md, "carry_v1").
+
+Layout (:func:`state_structure`; {W} the world frame; p = 2n hands, L = p − 1 labels):
+
+============================  ===========  ==============================================
+name                          size         meaning
+============================  ===========  ==============================================
+``qpos``, ``qvel``            nq, nv       MuJoCo's generalised positions and velocities
+``object_reference``          3            r_O^des(t) [m]
+``time``                      1            since the reset [s]
+``object_mass``               1            the real (randomised) mass [kg]
+``push``                      3            the push acting on the object now [N]
+``object_error``              12           true position, rotation (log), velocity and
+                                           angular-velocity errors of the object, {W}
+``internal_error_true``       6L           F^I − F^I,des from the true poses (the metric)
+``hand_references``           6p           the law's reference grasp frames: positions [m]
+                                           and rotation vectors [rad], {W}
+``object_correction``         6            the law's correction c of the desired pose
+``filtered_wrenches``         6p           the F/T low-pass's state (0 when off)
+``previous_residual``         22n          the residual of the last decision, physical units
+``robot_<i>/soles``           6            true right, left sole poses ``[x, y, ψ]``, {W}
+``robot_<i>/zmp_margin``      2            true ZMP margin [m] and its validity flag
+``robot_<i>/q_reference``     35           the whole-body IK's reference configuration
+``robot_<i>/ankle_offsets``   4            foot damping offsets, right, left; pitch, roll
+``robot_<i>/preview``         8            the preview controller's CoM state (c, ċ, c̈ ×
+                                           x, y) and its integral Σe (x, y)
+``robot_<i>/gait_timing``     6            phase fraction, segment remaining, lift-off and
+                                           touch-down times per foot (capped as in the
+                                           observation)
+``robot_<i>/next_footstep``   4            x, y, ψ in {W}, +1 right / −1 left (0: none)
+``robot_<i>/feet_planned``    6            the planned sole poses, {W}
+``robot_<i>/com_velocity``    3            the controller's filtered CoM velocity estimate
+============================  ===========  ==============================================
+
+Non-finite entries are 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from coop_envs.envs.config import ACTION_SIZE
+from coop_envs.envs.observations import TIME_CAP
+from coop_envs.spatial import so3_log, so3_log_many
+from coop_envs.walking.footsteps import Foot
+
+__all__ = ["state_size", "state_structure", "team_state"]
+
+_ROBOT = (
+    ("soles", 6),
+    ("zmp_margin", 2),
+    ("q_reference", 35),
+    ("ankle_offsets", 4),
+    ("preview", 8),
+    ("gait_timing", 6),
+    ("next_footstep", 4),
+    ("feet_planned", 6),
+    ("com_velocity", 3),
+)
+
+
+def state_structure(n_robots: int, nq: int, nv: int) -> dict[str, slice]:
+    """Name → slice of the team's state vector (the table in the module docstring)."""
+    p = 2 * n_robots
+    layout = [
+        ("qpos", nq),
+        ("qvel", nv),
+        ("object_reference", 3),
+        ("time", 1),
+        ("object_mass", 1),
+        ("push", 3),
+        ("object_error", 12),
+        ("internal_error_true", 6 * (p - 1)),
+        ("hand_references", 6 * p),
+        ("object_correction", 6),
+        ("filtered_wrenches", 6 * p),
+        ("previous_residual", ACTION_SIZE * n_robots),
+    ]
+    for i in range(n_robots):
+        layout += [(f"robot_{i}/{name}", size) for name, size in _ROBOT]
+    structure, start = {}, 0
+    for name, size in layout:
+        structure[name] = slice(start, start + size)
+        start += size
+    return structure
+
+
+def state_size(n_robots: int, nq: int, nv: int) -> int:
+    """Length of the team's state vector."""
+    return max(s.stop for s in state_structure(n_robots, nq, nv).values())
+
+
+def team_state(core, previous_residual: np.ndarray) -> np.ndarray:
+    """The (size,) float32 state of a reset or stepped :class:`CarryCore`;
+    ``previous_residual`` (n, 22) is the last decision's residual in physical units."""
+    n, data = core.n, core.data
+    structure = state_structure(n, core.nq, core.nv)
+    out = np.zeros(max(s.stop for s in structure.values()))
+
+    def put(name, value):
+        out[structure[name]] = np.ravel(value)
+
+    t = core.time
+    team = core.team
+    put("qpos", data.qpos)
+    put("qvel", data.qvel)
+    put("object_reference", team.object_reference(t))
+    put("time", t)
+    put("object_mass", core.nominal_mass * core.perturbation.mass_factor)
+    last_start = t - core.config.control_period
+    put("push", core.push if t > 0 and core.push_on(last_start) else np.zeros(3))
+    obj = core.object_body
+    rotation = data.xmat[obj].reshape(3, 3)
+    rotation_reference = team.object_rotation_reference(t)
+    velocity, angular = core.object_velocity()
+    velocity_reference = team.object_velocity(t)
+    put(
+        "object_error",
+        [
+            *(data.xpos[obj] - team.object_reference(t)),
+            *(rotation_reference @ so3_log(rotation_reference.T @ rotation)),
+            *(velocity - velocity_reference),
+            *angular,
+        ],
+    )
+    record = core.record
+    if record is not None:
+        put("internal_error_true", record.internal_error)
+    positions, rotations = team.law.hand_references
+    put("hand_references", np.concatenate([positions, so3_log_many(rotations)], axis=1))
+    put("object_correction", team.law.object_correction)
+    filtered = team.law.filtered_wrenches
+    if filtered is not None:
+        put("filtered_wrenches", filtered)
+    put("previous_residual", previous_residual)
+    soles = core.sole_poses() if record is None else record.soles
+    for i, walker in enumerate(team.walkers):
+        key = f"robot_{i}/"
+        put(key + "soles", soles[i])
+        if record is not None and math.isfinite(record.margins[i]):
+            put(key + "zmp_margin", [record.margins[i], 1.0])
+        put(key + "q_reference", walker.reference_configuration)
+        gait = walker.gait
+        if record is not None:
+            walking = record.diagnostics.walking[i]
+            put(key + "ankle_offsets", walking.ankle_offsets)
+            put(key + "feet_planned", walking.feet_planned)
+            put(key + "com_velocity", walking.com_velocity_estimated)
+        else:
+            put(key + "feet_planned", soles[i])
+        if gait is None:
+            put(key + "gait_timing", [0.0, 0.0, TIME_CAP, TIME_CAP, TIME_CAP, TIME_CAP])
+            continue
+        put(key + "preview", [*gait.preview.state.ravel(), *gait.preview.error_sum])
+        timing = gait.timing()
+        put(
+            key + "gait_timing",
+            [
+                timing.phase_fraction,
+                min(timing.segment_remaining, TIME_CAP),
+                *np.minimum(timing.lift_off, TIME_CAP),
+                *np.minimum(timing.touch_down, TIME_CAP),
+            ],
+        )
+        step = timing.next_footstep
+        if step is not None:
+            side = 1.0 if step.foot == Foot.RIGHT else -1.0
+            put(key + "next_footstep", [step.x, step.y, step.yaw, side])
+    return np.nan_to_num(out, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
