@@ -22,17 +22,29 @@ from ray.rllib.core.columns import Columns  # noqa: E402
 
 from coop_envs import cli  # noqa: E402
 from coop_envs.carry_v0 import parallel_env  # noqa: E402
+from coop_envs.envs.parallel_env import CarryParallelEnv  # noqa: E402
 from training import evaluate  # noqa: E402
 from training.checkpoints import CheckpointError  # noqa: E402
 from training.evaluate import load_policy  # noqa: E402
 from training.rllib_backend import (  # noqa: E402
+    CRITICS,
     _filters,
     latest_rllib_checkpoint,
+    ppo_config,
+    rllib_section,
     verify_checkpoint,
 )
 from training.rllib_env import StateObservationEnv, sizes  # noqa: E402
 from training.rllib_module import ResidualPPOModule  # noqa: E402
-from training.train import TrainArgs, TrainConfigError, evaluation_row, main, train  # noqa: E402
+from training.train import (  # noqa: E402
+    DEFAULT_CONFIG,
+    TrainArgs,
+    TrainConfigError,
+    evaluation_row,
+    load_config,
+    main,
+    train,
+)
 
 TINY = (
     "ppo.n_steps=20",
@@ -90,6 +102,11 @@ def test_run_writes_config_model_checkpoints_and_logs(run):
     assert summary["backend"] == "rllib" and summary["policies"] == "shared"
     assert summary["agent_steps"] == 80 and summary["env_steps"] == 40
     assert summary["env_steps_per_s"] > 0 and summary["num_env_runners"] == 1
+    # the test's own Ray instance, found initialised: the run neither started nor stopped it
+    # (joining a cluster: tests/test_training_rllib_cluster.py)
+    assert summary["ray"]["gcs_address"] == ray.get_runtime_context().gcs_address
+    assert summary["ray"]["started"] is False and summary["ray"]["address"] is None
+    assert summary["ray"]["cpus"] == 2.0 and summary["ray"]["nodes"] == 1
     evaluations = json.loads((run / "evaluations.json").read_text())
     assert [e["timesteps"] for e in evaluations] == [0, 40, 80]
     config = yaml.safe_load((run / "config.yaml").read_text())
@@ -168,12 +185,32 @@ def test_damaged_checkpoints_are_refused_with_the_file_named(run, tmp_path):
 
 def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_path):
     out = tmp_path / "per_agent"
+    threads = torch.get_num_threads()
     assert main(_argv(out, 40, 0, "--policies", "per_agent", "--set", "eval_episodes=0")) == 0
+    assert torch.get_num_threads() == threads  # the learner's threads (1) are this run's only
     modules = out / "model" / "learner_group" / "learner" / "rl_module"
     assert sorted(p.name for p in modules.iterdir() if p.is_dir()) == ["humanoid_0", "humanoid_1"]
     act, _ = load_policy(out)
     assert act.mapping == {"humanoid_0": "humanoid_0", "humanoid_1": "humanoid_1"}
     assert act(np.zeros((2, 137), dtype=np.float32)).shape == (2, 21)
+
+
+def test_the_configuration_builds_no_environment(monkeypatch):
+    # the RLlib start-up builds carry_v0 once, in training.train's check of env_kwargs: the
+    # module's input size comes from n_robots alone
+    entry = load_config(DEFAULT_CONFIG, "carry_v0")
+    env_kwargs = {**entry["env_kwargs"], "n_robots": 2}
+    n_obs, _ = sizes(env_kwargs)
+
+    def refuse(self, **kwargs):
+        raise AssertionError("ppo_config built an environment")
+
+    monkeypatch.setattr(CarryParallelEnv, "__init__", refuse)
+    for critic in CRITICS:
+        section = rllib_section(entry, None, None, critic)
+        config = ppo_config(entry, env_kwargs, section, 0, 1, "cpu")
+        (spec,) = config.rl_module_spec.rl_module_specs.values()
+        assert spec.model_config["obs_size"] == n_obs and spec.model_config["critic"] == critic
 
 
 def test_bad_input_is_explained(tmp_path, capsys):
@@ -188,6 +225,7 @@ def test_bad_input_is_explained(tmp_path, capsys):
         "rllib.workers=2": r"rllib section has unknown keys \['workers'\]",
         "rllib.policies=each": r"rllib.policies must be one of \['shared', 'per_agent'\]",
         "rllib.critic=both": r"rllib.critic must be one of \['local', 'central'\]",
+        "rllib.learner_threads=0": r"rllib.learner_threads must be an integer ≥ 1 or null",
         "ppo.use_sde=true": r"ppo keys \['use_sde'\] have no RLlib counterpart",
         "ppo.batch_size=100000": r"ppo.batch_size 100000 exceeds the rollout",
     }

@@ -54,6 +54,15 @@ history, the driver's generators) and ``coop_manifest.json`` (size and SHA-256 o
 it is written under a temporary name and renamed into place when complete, and a file that is
 missing, truncated or altered fails :func:`verify_checkpoint` with the file named.
 
+``summary.json`` names the Ray instance the run used (``ray``: its GCS address, the
+``--ray-address`` given, whether this run started the instance, its live nodes and CPUs) and
+its throughput: ``env_steps_per_s`` over the training loop (collection and updates; Ray's
+start, the evaluations and the checkpoints left out), ``collect_env_steps_per_s`` over the
+iterations without the learner's update (``update_s``, timed around
+``learner_group.update``: RLlib's own ``timers`` are moving averages that cannot be summed).
+The learner runs torch on ``rllib.learner_threads`` threads (1 by default), restored after
+the run.
+
 ``--resume`` rebuilds the algorithm from the run's ``config.yaml`` and restores the newest
 checkpoint (``Algorithm.restore_from_path``): module weights, the optimiser's state, the
 connectors' normaliser statistics and the step counters carry over, and the driver's
@@ -91,7 +100,10 @@ __all__ = [
 ]
 
 POLICIES = ("shared", "per_agent")
+"""How the agents map to modules (``rllib.policies``)."""
 CRITICS = ("local", "central")
+"""What the value function reads (``rllib.critic``; :mod:`training.rllib_module`, which imports
+it from here: this module imports ray and torch only inside its functions)."""
 RLLIB_DEFAULTS = {
     "policies": "shared",
     # local: each agent's value function reads its own observation (independent PPO);
@@ -100,6 +112,10 @@ RLLIB_DEFAULTS = {
     "num_env_runners": 1,
     # a local Ray instance gets this many CPUs; None: one per env runner, at most the cores
     "num_cpus": None,
+    # torch threads of the learner (in this process); None: torch's default, one per core.
+    # With 2 threads the update of these small networks ran several times slower than with 1
+    # on the loaded 2-core machine (docs/design.md, "Training on RLlib")
+    "learner_threads": 1,
     # the value loss clipped at this squared error: the returns are not normalised here
     "vf_clip_param": 1000.0,
     "use_kl_loss": False,
@@ -173,9 +189,12 @@ def rllib_section(
         raise _error(
             f"num_env_runners must be an integer ≥ 0 (0: sample in this process), got {runners!r}"
         )
-    cpus = section["num_cpus"]
-    if cpus is not None and not (isinstance(cpus, int) and cpus >= 1):
-        raise _error(f"rllib.num_cpus must be an integer ≥ 1 or null, got {cpus!r}")
+    for key in ("num_cpus", "learner_threads"):
+        value = section[key]
+        if value is not None and not (
+            isinstance(value, int) and not isinstance(value, bool) and value >= 1
+        ):
+            raise _error(f"rllib.{key} must be an integer ≥ 1 or null, got {value!r}")
     return section
 
 
@@ -238,7 +257,8 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
     from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
-    from training.rllib_env import CRITIC_ENVS, sizes
+    from coop_envs.envs.observations import observation_size
+    from training.rllib_env import CRITIC_ENVS
     from training.rllib_module import ResidualPPOModule
 
     ppo = dict(entry["ppo"])
@@ -264,7 +284,9 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
         module_ids, mapping = ["shared"], _to_shared
     else:
         module_ids, mapping = agents, _to_own
-    obs_size, _ = sizes(env_kwargs)
+    # an agent's observation size depends on n_robots alone: no environment is built here
+    # (training.train has built one to check env_kwargs; the env runners build their own)
+    obs_size = observation_size(n_robots)
     model_config = _model_config(ppo, entry["zero_init_action"], section["critic"], obs_size)
     spec = MultiRLModuleSpec(
         rl_module_specs={
@@ -506,6 +528,40 @@ def _start_ray(address: str | None, section: dict) -> bool:
     return True
 
 
+def _cluster(address: str | None, connected: bool) -> dict:
+    """Which Ray instance the run uses, for ``summary.json``: its GCS address, the
+    ``--ray-address`` given, whether this run started it (a new local instance; False when it
+    joined a cluster or found one initialised in this process), and its live nodes and CPUs."""
+    import ray
+
+    return {
+        "gcs_address": ray.get_runtime_context().gcs_address,
+        "address": address,
+        "started": connected and address is None,
+        "nodes": sum(1 for node in ray.nodes() if node["Alive"]),
+        "cpus": float(ray.cluster_resources().get("CPU", 0.0)),
+    }
+
+
+def _time_updates(algo) -> list[float]:
+    """Wrap ``algo.learner_group.update`` (PPO's learner step, in this process) so that the
+    returned one-item list accumulates its wall time. RLlib's own ``timers`` in the results
+    are exponential moving averages (coefficient 0.01) that stay near the first iteration's
+    value, so they cannot be summed."""
+    total = [0.0]
+    update = algo.learner_group.update
+
+    def timed(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return update(*args, **kwargs)
+        finally:
+            total[0] += time.perf_counter() - t0
+
+    algo.learner_group.update = timed
+    return total
+
+
 class _Board:
     """TensorBoard scalars in ``tb/RLlib_K`` (SB3's layout: one numbered folder per run)."""
 
@@ -570,6 +626,7 @@ def train_rllib(
         evaluate: ``evaluate(policy, timesteps) -> row`` (the SB3 backend's evaluation).
     """
     import ray
+    import torch
     from ray import tune
 
     section = resolved["rllib"]
@@ -577,7 +634,11 @@ def train_rllib(
     started = _start_ray(args.ray_address, section)
     board = None
     algo = None
+    threads = torch.get_num_threads()
     try:
+        if section["learner_threads"] is not None:
+            torch.set_num_threads(section["learner_threads"])
+        cluster = _cluster(args.ray_address, started)
         from training.rllib_env import CRITIC_ENVS
 
         tune.register_env(*CRITIC_ENVS[section["critic"]])
@@ -630,20 +691,26 @@ def train_rllib(
             evaluation()  # step 0: the starting policy
         env_steps0 = None
         collect_s, collected = 0.0, 0
+        update_s = _time_updates(algo)
         wall0 = time.perf_counter()
         while agent_steps < args.timesteps:
+            t0, update0 = time.perf_counter(), update_s[0]
             result = algo.train()
+            iteration_s = time.perf_counter() - t0
             agent_steps = _agent_steps(result)
             env_steps = int(result["env_runners"]["num_env_steps_sampled_lifetime"])
             sampled = int(result["env_runners"].get("num_env_steps_sampled", 0))
             if env_steps0 is None:
                 env_steps0 = env_steps - sampled
-            collect_s += float(result["timers"].get("env_runner_sampling_timer", 0.0))
+            # the iteration without the learner's update: sampling, weight broadcast, metrics
+            collect_s += iteration_s - (update_s[0] - update0)
             collected += sampled
             wall = time.perf_counter() - wall0 - sum(side_s.values())
             throughput = {
                 "throughput/env_steps_per_s": (env_steps - env_steps0) / max(wall, 1e-9),
                 "throughput/collect_env_steps_per_s": collected / max(collect_s, 1e-9),
+                "throughput/iteration_s": iteration_s,
+                "throughput/update_s": update_s[0] - update0,
             }
             board.write({**_scalars(result), **throughput}, agent_steps)
             if entry["eval_episodes"] and agent_steps >= next_eval:
@@ -658,6 +725,7 @@ def train_rllib(
         _save(algo, out / "model", state())
         env_steps_run = 0 if env_steps0 is None else env_steps - env_steps0
     finally:
+        torch.set_num_threads(threads)
         if board is not None:
             board.close()
         if algo is not None:
@@ -676,11 +744,14 @@ def train_rllib(
         "critic": section["critic"],
         "slots": copies * len(agents),
         "device": resolved["device"],
+        "ray": cluster,
         "wall_s": wall,
         "evaluation_s": side_s["evaluation_s"],
         "checkpoint_s": side_s["checkpoint_s"],
         "env_steps_per_s": env_steps_run / max(wall, 1e-9),
         "collect_env_steps_per_s": collected / max(collect_s, 1e-9),
+        "collect_s": collect_s,
+        "update_s": update_s[0],
         "evaluations": history,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))

@@ -31,14 +31,14 @@ from ray.rllib.core.columns import Columns
 from ray.rllib.core.rl_module.apis.value_function_api import ValueFunctionAPI
 from ray.rllib.core.rl_module.torch import TorchRLModule
 
-__all__ = ["CRITICS", "MODEL_CONFIG_KEYS", "ResidualPPOModule"]
+from training.rllib_backend import CRITICS  # ray-free at import (it imports ray lazily)
+
+__all__ = ["MODEL_CONFIG_KEYS", "ResidualPPOModule"]
 
 MODEL_CONFIG_KEYS = ("pi_hiddens", "vf_hiddens", "activation", "log_std_init", "zero_init_action")
 """The ``model_config`` entries :class:`ResidualPPOModule` needs; ``critic`` and ``obs_size``
 (the policy's input size) are optional (a module saved before them: ``local``, all of the
 observation)."""
-CRITICS = ("local", "central")
-"""What the value function reads (module docstring)."""
 
 
 def _mlp(sizes: list[int], activation: type[torch.nn.Module]) -> torch.nn.Sequential:
