@@ -60,6 +60,15 @@ __all__ = ["against", "benchmark", "humanoid_v5_cost", "main"]
 _WALKING = ("estimation", "planner", "preview", "ik", "dynamics", "feedback")
 
 
+def _profile_state(profile: CoreProfile) -> tuple:
+    return dict(profile.totals), profile.periods, profile.substeps
+
+
+def _restore_profile(profile: CoreProfile, state: tuple) -> None:
+    totals, profile.periods, profile.substeps = state
+    profile.totals = dict(totals)
+
+
 def _bare_substeps(core, count: int, seed: int, least: int = 2000) -> float:
     """Wall time [s] of ``count`` bare ``mj_step`` of one team from a fresh reset (measured
     over at least ``least`` steps, from as many resets as that takes, and scaled to ``count``:
@@ -133,8 +142,11 @@ def benchmark(
         wall += time.perf_counter() - t0
         cpu += time.process_time() - c0
         ended = np.flatnonzero(out.terminated | out.truncated).tolist()
-        if ended:
+        if ended:  # the reset's settle periods stay out of the profile, as out of the time
+            kept = [_profile_state(batch.cores[b].profile) for b in ended]
             batch.reset(ended, [seed + episodes + j for j in range(len(ended))])
+            for b, state in zip(ended, kept, strict=True):
+                _restore_profile(batch.cores[b].profile, state)
             episodes += len(ended)
     totals = dict.fromkeys(CoreProfile.COMPONENTS, 0.0)
     substeps = periods = 0

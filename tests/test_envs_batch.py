@@ -113,11 +113,10 @@ def test_bad_arguments_say_what_is_valid():
 
 
 def test_a_one_decision_footstep_pulse_moves_the_next_footstep_planned():
-    """The footstep residual is averaged over the decisions since the robot's last
-    touch-down: a pulse of one decision moves the footstep planned at the next touch-down by
-    its share, within one step cycle."""
+    """The footstep residual is averaged over the decisions since the robot last planned: a
+    pulse of one decision moves the footsteps planned at its next touch-down by its share,
+    within one step cycle."""
     from coop_envs.carry_v1 import parallel_env
-    from coop_envs.envs.state import state_structure
 
     env = parallel_env(max_cycles=300)
     env.reset(seed=0)
@@ -125,15 +124,15 @@ def test_a_one_decision_footstep_pulse_moves_the_next_footstep_planned():
     for _ in range(100):  # 2.3 s: both robots walk
         env.step(zero)
     snapshot = env.snapshot()
-    core = env.core
-    rows = state_structure(2, core.nq, core.nv)["robot_0/feet_planned"]
 
     def planned_after(first) -> np.ndarray:
         env.restore(snapshot)
         env.step(first)
-        for _ in range(45):  # 0.9 s: every robot has planned a footstep since
+        for _ in range(45):  # 0.9 s: every robot has touched down and planned since
             env.step(zero)
-        return env.state()[rows].reshape(2, 3)
+        gait = env.core.team.walkers[0].gait
+        steps = gait.committed_footsteps + gait.pending_footsteps
+        return np.array([[s.x, s.y] for s in steps])
 
     plain = planned_after(zero)
     pulse = dict(zero)
@@ -142,4 +141,4 @@ def test_a_one_decision_footstep_pulse_moves_the_next_footstep_planned():
     moved = planned_after(pulse)
     shift = np.abs(moved - plain)[:, 1].max()  # lateral [m]
     bound = env.config.footstep_position_bound
-    assert 1e-4 < shift < bound / 2
+    assert 1e-4 < shift < bound / 10

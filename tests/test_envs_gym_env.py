@@ -65,7 +65,7 @@ def test_observation_structure_and_split():
     inner = env.parallel.core
     joints = obs[env.observation_structure["humanoid_1/joint_pos"]]
     np.testing.assert_allclose(joints, inner.reading.joint_pos[1], rtol=1e-6)
-    with pytest.raises(InvalidActionError, match=r"action must have shape \(42,\)"):
+    with pytest.raises(InvalidActionError, match=r"action must have shape \(44,\)"):
         env.step(np.zeros(22))
 
 

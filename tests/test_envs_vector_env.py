@@ -32,7 +32,7 @@ def test_team_i_follows_the_single_env_reset_with_seed_s_plus_i():
     envs = gymnasium.make_vec(
         "coop_envs/CoopCarry-v1", num_envs=3, max_cycles=3, decision_period=0.01
     )
-    actions = np.random.default_rng(1).uniform(-1, 1, (3, 3, 42)).astype(np.float32)
+    actions = np.random.default_rng(1).uniform(-1, 1, (3, 3, 44)).astype(np.float32)
     obs, _ = envs.reset(seed=20)
     series = [(obs, None, None)]
     for a in actions:
@@ -65,11 +65,11 @@ def test_next_step_autoreset_ignores_the_action_and_returns_the_reset():
     mode = envs.metadata["autoreset_mode"]
     assert getattr(mode, "name", mode).lower() == "next_step"
     envs.reset(seed=4)
-    zero = np.zeros((2, 42))
+    zero = np.zeros((2, 44))
     envs.step(zero)
     _, _, terminated, truncated, _ = envs.step(zero)
     assert truncated.all() and not terminated.any()
-    obs, reward, terminated, truncated, infos = envs.step(np.ones((2, 42)))
+    obs, reward, terminated, truncated, infos = envs.step(np.ones((2, 44)))
     assert reward.tolist() == [0.0, 0.0] and not (terminated | truncated).any()
     assert "reward_tracking" not in infos
     np.testing.assert_array_equal(obs[1], _continued_reset_obs(5))
@@ -79,7 +79,7 @@ def test_next_step_autoreset_ignores_the_action_and_returns_the_reset():
 def test_same_step_autoreset_reports_the_final_observation():
     envs = CoopCarryVectorEnv(2, autoreset_mode="same_step", **FAST)
     envs.reset(seed=4)
-    zero = np.zeros((2, 42))
+    zero = np.zeros((2, 44))
     envs.step(zero)
     obs, _, _, truncated, infos = envs.step(zero)
     assert truncated.all() and infos["_final_obs"].all()
@@ -92,14 +92,14 @@ def test_same_step_autoreset_reports_the_final_observation():
 def test_disabled_autoreset_needs_a_reset_mask():
     envs = CoopCarryVectorEnv(2, autoreset_mode="disabled", **{**FAST, "max_cycles": 1})
     first, _ = envs.reset(seed=0)
-    envs.step(np.zeros((2, 42)))
+    envs.step(np.zeros((2, 44)))
     with pytest.raises(RuntimeError, match=r"teams \[0, 1\] ended their episode"):
-        envs.step(np.zeros((2, 42)))
+        envs.step(np.zeros((2, 44)))
     envs.reset(options={"reset_mask": np.array([True, False])})
     with pytest.raises(RuntimeError, match=r"teams \[1\] ended"):
-        envs.step(np.zeros((2, 42)))
+        envs.step(np.zeros((2, 44)))
     envs.reset(seed=0, options={"reset_mask": np.array([False, True])})
-    np.testing.assert_array_equal(envs.step(np.zeros((2, 42)))[0].shape, (2, first.shape[1]))
+    np.testing.assert_array_equal(envs.step(np.zeros((2, 44)))[0].shape, (2, first.shape[1]))
     envs.close()
 
 
@@ -113,7 +113,7 @@ def test_bad_arguments_are_refused_with_what_is_valid():
         CoopCarryVectorEnv(1, render_mode="rgb_array")
     envs = CoopCarryVectorEnv(2, **FAST)
     envs.reset(seed=0)
-    with pytest.raises(InvalidActionError, match=r"shape \(2, 42\)"):
+    with pytest.raises(InvalidActionError, match=r"shape \(2, 44\)"):
         envs.step(np.zeros((2, 22)))
     with pytest.raises(ValueError, match="a list of 2 seeds"):
         envs.reset(seed=[1, 2, 3])

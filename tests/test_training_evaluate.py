@@ -12,7 +12,8 @@ from baselines.evaluate import run_carry
 from training.evaluate import compare_policies, load_run, main, plot_learning_curve, run_episode
 from training.train import TrainArgs, train
 
-ENV = {"max_cycles": 25}  # 0.5 s: 100 control periods, 40 of them after the 0.3 s settling
+# 0.5 s: the reset's 0.3 s settle (60 control periods), then 10 decisions of 4 periods each
+ENV = {"max_cycles": 10}
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +54,7 @@ def test_zero_residual_reproduces_the_analytic_baseline():
         assert a["fell"] is b["fell"] is False and a["time_of_fall_s"] is b["time_of_fall_s"]
         for key in ("zmp_margin_min_m", "zmp_margin_mean_m"):
             assert a[key] == pytest.approx(b[key], rel=1e-9), key
-    assert ours["decision_steps"] == 25 and ours["sim_s"] == pytest.approx(0.5)
+    assert ours["decision_steps"] == 10 and ours["sim_s"] == pytest.approx(0.5)
 
 
 def test_a_residual_changes_the_metrics_and_is_recorded():
@@ -87,7 +88,7 @@ def test_command_line_writes_json_table_and_plots(model_path, tmp_path):
     argv += ["--table", str(tmp_path / "t.md"), "--plot", str(tmp_path / "plots")]
     assert main([*argv, "--max-cycles", "20"]) == 0
     result = json.loads(path.read_text())
-    assert result["seeds"] == [3] and result["duration_s"] == pytest.approx(0.4)
+    assert result["seeds"] == [3] and result["duration_s"] == pytest.approx(0.3 + 0.4)
     assert "series" not in result["runs"]["residual"][0]
     table = (tmp_path / "t.md").read_text()
     assert "| residual | 0/1 |" in table and "| zero_residual | 0/1 |" in table

@@ -21,7 +21,7 @@ from gymnasium.spaces import Box  # noqa: E402
 from ray.rllib.core.columns import Columns  # noqa: E402
 
 from coop_envs import cli  # noqa: E402
-from coop_envs.carry_v0 import parallel_env  # noqa: E402
+from coop_envs.carry_v1 import parallel_env  # noqa: E402
 from coop_envs.envs.parallel_env import CarryParallelEnv  # noqa: E402
 from training import evaluate  # noqa: E402
 from training.checkpoints import CheckpointError  # noqa: E402
@@ -196,9 +196,9 @@ def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_pat
 
 
 def test_the_configuration_builds_no_environment(monkeypatch):
-    # the RLlib start-up builds carry_v0 once, in training.train's check of env_kwargs: the
+    # the RLlib start-up builds carry_v1 once, in training.train's check of env_kwargs: the
     # module's input size comes from n_robots alone
-    entry = load_config(DEFAULT_CONFIG, "carry_v0")
+    entry = load_config(DEFAULT_CONFIG, "carry_v1")
     env_kwargs = {**entry["env_kwargs"], "n_robots": 2}
     n_obs, _ = sizes(env_kwargs)
 

@@ -3,12 +3,12 @@ stack (RLModule, Learner, EnvRunner), locally or on a Ray cluster.
 
 ::
 
-    python -m training.train --backend rllib --env carry_v0 --robots 2 --timesteps N --seed S
+    python -m training.train --backend rllib --env carry_v1 --robots 2 --timesteps N --seed S
         --out runs/NAME [--num-env-runners K] [--ray-address ADDR] [--policies shared|per_agent]
         [--critic local|central]
     python -m training.train --resume runs/NAME [--timesteps N] [--ray-address ADDR]
 
-Each env runner steps ``num_envs`` copies of ``carry_v0`` through RLlib's own
+Each env runner steps ``num_envs`` copies of ``carry_v1`` through RLlib's own
 ``ParallelPettingZooEnv``. The agents map to one module (``policies: shared``, parameter
 sharing as in the SB3 backend) or to one module each (``per_agent``); the module is
 :class:`training.rllib_module.ResidualPPOModule`. The learner runs in this process.

@@ -1,10 +1,10 @@
-"""``carry_v0`` as the RLlib backend's env runners step it (:mod:`training.rllib_backend`).
+"""``carry_v1`` as the RLlib backend's env runners step it (:mod:`training.rllib_backend`).
 
 Two forms, by the ``rllib.critic`` key:
 
 - ``local`` (independent PPO, each agent's critic reads that agent's observation): RLlib's own
-  ``ParallelPettingZooEnv`` around ``carry_v0.parallel_env``; each agent's observation is its
-  ``Box`` of ``carry_v0``.
+  ``ParallelPettingZooEnv`` around ``carry_v1.parallel_env``; each agent's observation is its
+  ``Box`` of ``carry_v1``.
 - ``central`` (MAPPO, the critic reads the team's global state): :class:`StateObservationEnv`,
   the same wrapper with the env's ``state()`` appended to each agent's observation::
 
@@ -70,24 +70,24 @@ class StateObservationEnv(ParallelPettingZooEnv):
 
 
 def make_env(env_config: dict) -> ParallelPettingZooEnv:
-    """``critic: local``: ``carry_v0.parallel_env(**env_config)`` in ``ParallelPettingZooEnv``."""
-    from coop_envs.carry_v0 import parallel_env
+    """``critic: local``: ``carry_v1.parallel_env(**env_config)`` in ``ParallelPettingZooEnv``."""
+    from coop_envs.carry_v1 import parallel_env
 
     return ParallelPettingZooEnv(parallel_env(**env_config))
 
 
 def make_state_env(env_config: dict) -> StateObservationEnv:
-    """``critic: central``: ``carry_v0.parallel_env(**env_config)`` in
+    """``critic: central``: ``carry_v1.parallel_env(**env_config)`` in
     :class:`StateObservationEnv`."""
-    from coop_envs.carry_v0 import parallel_env
+    from coop_envs.carry_v1 import parallel_env
 
     return StateObservationEnv(parallel_env(**env_config))
 
 
 def sizes(env_config: dict) -> tuple[int, int]:
     """(an agent's observation size, the state's size) of
-    ``carry_v0.parallel_env(**env_config)``."""
-    from coop_envs.carry_v0 import parallel_env
+    ``carry_v1.parallel_env(**env_config)``."""
+    from coop_envs.carry_v1 import parallel_env
 
     env = parallel_env(**env_config)
     try:
@@ -98,7 +98,7 @@ def sizes(env_config: dict) -> tuple[int, int]:
 
 
 CRITIC_ENVS = {
-    "local": ("coop_envs_carry_v0", make_env),
-    "central": ("coop_envs_carry_v0_state", make_state_env),
+    "local": ("coop_envs_carry_v1", make_env),
+    "central": ("coop_envs_carry_v1_state", make_state_env),
 }
 """``rllib.critic`` → (the name registered with Ray Tune, the env creator)."""

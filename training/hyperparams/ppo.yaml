@@ -64,8 +64,9 @@ carry_v1:
     # shared: one module for every humanoid (as SB3's parameter sharing); per_agent: one each
     policies: shared
     # what the value function reads (--critic): local, the agent's own observation (independent
-    # PPO); central, the env's global state() (MAPPO: qpos, qvel, object reference, time, real
-    # object mass, push), appended to each agent's observation by training/rllib_env.py
+    # PPO); central, the env's state() (MAPPO: the physics, the ground truth and the analytic
+    # controller's state, coop_envs/envs/state.py), appended to each agent's observation by
+    # training/rllib_env.py
     critic: local
     # env runners, one CPU each (--num-env-runners); 0 samples in the training process
     num_env_runners: 2
