@@ -8,6 +8,7 @@ import inspect
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import coop_envs.controllers.walking as walking
@@ -17,7 +18,9 @@ from coop_envs.controllers.walking import (
     WalkingController,
     WalkingControllerConfig,
     split_between_feet,
+    swing_levelling_correction,
 )
+from coop_envs.robot import constants as C
 from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.scene import Scene, SceneConfig
@@ -51,6 +54,7 @@ def _run(scene, humanoid, duration, command_at, record_readings=False, config=No
     reading = readout.read(data)
     previous_zmp = None
     log = {"readings": [], "outputs": [], "margins": [], "touchdowns": 0, "fell": False}
+    log["touchdown_tilt"] = []  # [rad] the landing sole's tilt from flat at each planned touch-down
     log.update(com_error=[], zmp_error=[])
     waist0 = data.xpos[index.waist_body].copy()
     sole = controller.sole
@@ -77,6 +81,10 @@ def _run(scene, humanoid, duration, command_at, record_readings=False, config=No
                 else [a + b for a, b in zip(total, sample, strict=True)]
             )
         reading = SensorReading(*(a / scene.n_substeps for a in total))
+        if out.diagnostics.touchdown:  # the last swing sample: the swing foot is not the stance
+            landing = index.sole_sites[int(out.diagnostics.stance_foot.other)]
+            cos_tilt = min(1.0, float(data.site_xmat[landing].reshape(3, 3)[2, 2]))
+            log["touchdown_tilt"].append(float(np.arccos(cos_tilt)))
         # the controller's estimates (from the reading of the previous period) against the truth
         log["com_error"].append(out.diagnostics.com_estimated - data.subtree_com[index.waist_body])
         zmp = readout.zmp(data, reading)
@@ -144,6 +152,67 @@ def test_controller_rejects_bad_feet(humanoid):
         "feet_poses: the soles are 0.000 m apart; expected the two feet side by side, 0.05–1 m "
         "apart (rows right, left)"
     )
+
+
+def test_swing_levelling_config_messages():
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(swing_levelling=1)
+    assert str(err.value) == "WalkingControllerConfig.swing_levelling must be a bool, got 1"
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(swing_levelling_release=0.0)
+    assert str(err.value) == (
+        "WalkingControllerConfig.swing_levelling_release must be finite and > 0, got 0.0"
+    )
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingControllerConfig(swing_levelling_ramp=0.7)
+    assert str(err.value) == (
+        "WalkingControllerConfig.swing_levelling_ramp = 0.7 s must be shorter than the single "
+        "support (0.7 s): the correction must be complete before touch-down"
+    )
+
+
+# --------------------------------------------------------------------------- swing levelling
+def test_swing_levelling_puts_the_sole_flat_from_a_tilted_waist(humanoid):
+    """The body tilted about the stance ankle (docs/design.md, "Four humanoids: landing flat":
+    the stance foot's damping offset, about 10 mrad) carries the swing sole with it: toe down
+    and off its planned height. The correction of the six swing-leg joints puts the sole back
+    at its planned height, roll and pitch in {W}; x, y and yaw stay with the leg."""
+    model = humanoid.model
+    data = model.createData()
+    q = humanoid.q_half_sitting.copy()
+    pin.framesForwardKinematics(model, data, q)
+    sole_id = humanoid.frame_id(C.SOLE_SITES["left"])
+    stance_id = humanoid.frame_id(C.SOLE_SITES["right"])
+    waist_ref = data.oMi[1].copy()
+    planned = data.oMf[sole_id].copy()  # the reference leg reaches the plan
+    leg_reference = waist_ref.actInv(planned)
+    # the real body: pitched 10 mrad and rolled 4 mrad about the stance ankle
+    ankle = data.oMf[stance_id].translation + np.array([0.0, 0.0, 0.105])
+    tilt_rotation = pin.rpy.rpyToMatrix(0.004, 0.010, 0.0)
+    tilt = pin.SE3(tilt_rotation, ankle - tilt_rotation @ ankle)
+    waist = tilt * waist_ref
+    columns = [6 + C.ACTUATED_JOINTS.index(n) for n in C.LEG_JOINTS["left"]]
+    jacobian = pin.computeFrameJacobian(model, data, q, sole_id, pin.LOCAL)[:, columns]
+    dq = swing_levelling_correction(leg_reference, waist, planned, jacobian)
+
+    def sole_from(waist_pose, q_joints):
+        moved = q_joints.copy()
+        moved[:7] = pin.SE3ToXYZQUAT(waist_pose)
+        pin.framesForwardKinematics(model, data, moved)
+        return data.oMf[sole_id].copy()
+
+    uncorrected = sole_from(waist, q)
+    corrected_q = q.copy()
+    corrected_q[[c + 1 for c in columns]] += dq  # q has one more coordinate (the quaternion)
+    corrected = sole_from(waist, corrected_q)
+    # without the correction the sole is off by the tilt: toe down 10 mrad, about a mm high/low
+    assert np.arccos(uncorrected.rotation[2, 2]) > 0.009
+    assert abs(uncorrected.translation[2] - planned.translation[2]) > 5e-4
+    # with it: flat and at the planned height to second order in the tilt
+    assert np.arccos(min(1.0, corrected.rotation[2, 2])) < 2e-4
+    assert abs(corrected.translation[2] - planned.translation[2]) < 2e-5
+    # x, y and yaw are not corrected: they stay where the tilted leg puts them (within 0.1 mm)
+    np.testing.assert_allclose(corrected.translation[:2], uncorrected.translation[:2], atol=1e-4)
 
 
 # --------------------------------------------------------------------------- load split
@@ -240,6 +309,22 @@ def test_walks_forward(scene, humanoid):
     assert np.median(zmp_error) < 0.002
     timings = log["outputs"][-1].diagnostics.timings
     assert timings.total >= timings.ik > 0.0
+
+
+def test_swing_levelling_lands_the_foot_flat(scene, humanoid):
+    """Walking backward, the foot damping's stance-ankle offset tilts the body and the swing
+    foot lands tilted (measured: 0.10° and 0.14° at the two touch-downs of 4 s); with the swing
+    levelling, the default, it lands flat (0.006°). With four humanoids the same tilt, 0.6°,
+    put the ZMP on a toe edge (docs/design.md, "Four humanoids: landing flat")."""
+    command = lambda t: WalkingCommand(base_velocity=(-0.1 if t > 0.2 else 0.0, 0.0))  # noqa: E731
+    before = _run(
+        scene, humanoid, 4.0, command, config=WalkingControllerConfig(swing_levelling=False)
+    )
+    levelled = _run(scene, humanoid, 4.0, command)
+    assert not before["fell"] and not levelled["fell"]
+    assert len(before["touchdown_tilt"]) == len(levelled["touchdown_tilt"]) == 2
+    assert min(before["touchdown_tilt"]) > np.radians(0.07)
+    assert max(levelled["touchdown_tilt"]) < np.radians(0.02)
 
 
 def test_reference_pose_mode_steps_to_the_reference(scene, humanoid):

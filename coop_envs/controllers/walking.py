@@ -30,6 +30,10 @@ joint-servo commands (:class:`WalkingOutput`: q_des, q̇_des, τ_ff), in this or
    foot damping control moves each ankle's pitch/roll targets so that the ankle torque measured
    by its F/T sensor tracks the torque of its share of ``p_d``:
    ``Δθ̇ = (τ_meas − τ_des)/D − Δθ/T_d`` (ground torques on the foot at the F/T frame).
+   **Swing levelling** (``swing_levelling``): the stance ankle's offset and the stance leg's
+   compliance tilt the whole body, and the swing foot with it; the six swing-leg joint targets
+   are corrected so that the sole reaches its planned height, roll and pitch in {W} from the
+   measured waist (:func:`swing_levelling_correction`), and the foot lands flat and on time.
 6. **Torque feed-forward**: ``τ_ff`` from inverse dynamics at ``(q_ref, v_ref, a_ref)`` with the
    ground wrench ``f = m (c̈_ref − g)`` (minus the hand wrenches, if given) split between the soles
    by ``p_d``, each foot's part acting at its CoP (docs/design.md, feasibility study, item 1).
@@ -77,6 +81,7 @@ __all__ = [
     "WalkingDiagnostics",
     "WalkingOutput",
     "split_between_feet",
+    "swing_levelling_correction",
 ]
 
 _SOLES = tuple(C.SOLE_SITES[s] for s in C.SIDES)  # right, left
@@ -93,6 +98,14 @@ _ANKLE_JOINTS = np.array(
         for side in C.SIDES
     ]
 )
+
+
+# the six leg joints of each side, rows right, left (hip yaw … ankle roll), as actuated indices
+_LEG_JOINT_INDICES = np.array(
+    [[C.ACTUATED_JOINTS.index(name) for name in C.LEG_JOINTS[side]] for side in C.SIDES]
+)
+# components of a sole-frame twist [v; ω] the swing levelling corrects: height, roll, pitch
+_LEVELLED_COMPONENTS = np.array([False, False, True, True, True, False])
 
 
 class ControllerConfigError(ValueError):
@@ -144,6 +157,23 @@ class WalkingControllerConfig:
             and on the reference acceleration [s].
         contact_fraction: a foot whose vertical F/T force is below this fraction of the robot's
             weight is in the air (for the measured ZMP and the foot damping).
+        swing_levelling: whether the swing leg's joint targets are corrected so that the swing
+            sole reaches its planned height, roll and pitch in {W} although the real waist is
+            off the reference configuration's waist (the body tilted by the stance ankle's foot
+            damping offset and the stance leg's compliance; the waist measured from the IMU
+            and the encoders, anchored on the planned stance sole). Without it the swing foot
+            inherits that tilt and lands toe or heel first (docs/design.md, "Four humanoids:
+            landing flat"). The correction is the sole-frame twist [v_z, ω_x, ω_y] from the
+            reference leg's sole to the planned sole seen from the measured waist, mapped to the
+            six leg joints by the leg's Jacobian; x, y and yaw are left as planned. Measured
+            (docs/design.md): four humanoids, seeds 0–4, the minimum ZMP margin from ≤ 0.1 mm
+            to ≥ 38.9 mm and the F^I peak from 55.5 to 29.9 N mean; two humanoids, seeds 0–2,
+            from ≥ 14.0 to ≥ 46.6 mm and from 38.6 to 26.9 N. False is the controller before.
+        swing_levelling_ramp: after lift-off the correction blends in over this time (smooth
+            step) [s], so that a foot that is still unloading is not pushed into the ground.
+        swing_levelling_release: after touch-down the correction reached at the last swing
+            sample is held and returns to zero with this time constant [s], while the foot
+            takes the load.
     """
 
     period: float = 0.005
@@ -168,6 +198,9 @@ class WalkingControllerConfig:
     foot_damping: bool = True
     velocity_filter: float = 0.01
     contact_fraction: float = 0.05
+    swing_levelling: bool = True
+    swing_levelling_ramp: float = 0.2
+    swing_levelling_release: float = 0.2
     planner: PlannerConfig | None = field(default=None)
 
     def __post_init__(self) -> None:
@@ -185,8 +218,20 @@ class WalkingControllerConfig:
             "max_ankle_offset",
             "velocity_filter",
             "contact_fraction",
+            "swing_levelling_ramp",
+            "swing_levelling_release",
         ):
             _positive(owner, name, getattr(self, name))
+        if not isinstance(self.swing_levelling, bool):
+            raise ControllerConfigError(
+                f"{owner}.swing_levelling must be a bool, got {self.swing_levelling!r}"
+            )
+        if self.swing_levelling_ramp >= self.single_support:
+            raise ControllerConfigError(
+                f"{owner}.swing_levelling_ramp = {self.swing_levelling_ramp} s must be shorter "
+                f"than the single support ({self.single_support} s): the correction must be "
+                "complete before touch-down"
+            )
         if self.posture not in ("half_sitting", "initial"):
             raise ControllerConfigError(
                 f"{owner}.posture must be 'half_sitting' or 'initial', got {self.posture!r}"
@@ -345,6 +390,28 @@ def split_between_feet(zmp, feet_xy, single_support_foot: Foot | None):
     return np.array([1.0 - t, t]), feet_xy + offset
 
 
+def swing_levelling_correction(
+    leg_reference: pin.SE3, waist: pin.SE3, sole_planned: pin.SE3, leg_jacobian
+) -> np.ndarray:
+    """(6,) change of the six leg joints [rad] that moves the sole, hanging from the measured
+    waist, to the planned height, roll and pitch in {W} (first order).
+
+    Args:
+        leg_reference: L_ref, the sole in the waist frame in the reference configuration.
+        waist: W, the measured waist pose in {W}.
+        sole_planned: P, the planned sole pose in {W}.
+        leg_jacobian: (6, 6) the sole's LOCAL Jacobian ([v; ω] in the sole frame) in the six leg
+            joints, hip yaw … ankle roll.
+
+    The sole-frame twist ξ = log(L_ref⁻¹ W⁻¹ P) takes the reference leg's sole to the one the
+    measured waist needs; only its [v_z, ω_x, ω_y] part is kept (x, y and yaw stay as planned in
+    the leg), and δq solves J δq = ξ.
+    """
+    twist = pin.log6(leg_reference.actInv(waist.actInv(sole_planned)))
+    xi = np.concatenate([twist.linear, twist.angular]) * _LEVELLED_COMPONENTS
+    return np.linalg.solve(leg_jacobian, xi)
+
+
 def _yaw_rotation(yaw: float) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -460,6 +527,14 @@ class WalkingController:
         self._v_ref = np.zeros(model.nv)
         self._a_ref = np.zeros(model.nv)
         self._ankle_offsets = np.zeros((2, 2))  # rows right, left; pitch, roll [rad]
+        # swing levelling: the leg-joint corrections (rows right, left; hip yaw … ankle roll)
+        # [rad], the correction held since touch-down, the time since each foot's lift-off [s]
+        self._ref_data = model.model.createData()  # FK of q_ref, for the swing levelling
+        self._leg_columns = _NV_ROOT + _LEG_JOINT_INDICES  # (2, 6) columns in v
+        self._leg_correction = np.zeros((2, 6))
+        self._leg_held = np.zeros((2, 6))
+        self._swing_elapsed = np.zeros(2)
+        self._waist_estimate = pin.SE3.Identity()
         self._com_velocity = np.zeros(3)
         self._time = 0.0
         self._velocity_walking = False
@@ -477,6 +552,12 @@ class WalkingController:
         """The IK's reference configuration q_ref (35,) (Pinocchio order, {W} = the plan's world),
         a copy; zeros before the first :meth:`step`."""
         return self._q_ref.copy()
+
+    @property
+    def leg_corrections(self) -> np.ndarray:
+        """(2, 6) the swing levelling's leg-joint corrections of the last period [rad], rows
+        right, left; columns hip yaw, roll, pitch, knee, ankle pitch, roll (a copy)."""
+        return self._leg_correction.copy()
 
     @property
     def gait(self) -> WalkingPatternGenerator | None:
@@ -535,6 +616,7 @@ class WalkingController:
         com = data.com[0] + shift
         com_velocity = data.vcom[0] + v_world
         q[:3] = shift + data.oMi[1].translation
+        self._waist_estimate = pin.SE3(data.oMi[1].rotation, q[:3].copy())
         ft = [data.oMf[i] for i in self._ft_ids]
         ft_position = np.array([f.translation for f in ft]) + shift  # (2, 3)
         ft_rotation = np.array([f.rotation for f in ft])  # (2, 3, 3)
@@ -726,6 +808,8 @@ class WalkingController:
         tau_ff, force = self._torque_feedforward(sample, command, result, v_ref, alpha, cop)
         t7 = time.perf_counter()
         q_des = result.q[_NQ_ROOT:].copy()
+        if cfg.swing_levelling:
+            q_des[_LEG_JOINT_INDICES] += self._swing_levelling(sample, result.q)
         if cfg.foot_damping:
             contact = measured.in_contact & contact_plan & (alpha > 0.0)
             q_des[_ANKLE_JOINTS] += self._foot_damping(
@@ -860,6 +944,52 @@ class WalkingController:
             wrenches.append(np.concatenate([f_k, cross3(arm, f_k)]))
         tau = self.model.inverse_dynamics_at(result.q, v_ref, self._a_ref, frames, wrenches)
         return tau[_NV_ROOT:].copy(), force
+
+    def _swing_levelling(self, sample, q_ref) -> np.ndarray:
+        """Leg-joint corrections (2, 6) [rad] that put the swing sole at its planned height, roll
+        and pitch in {W} as seen from the measured waist (``swing_levelling``).
+
+        The reference leg reaches the planned sole P from the reference waist W_ref:
+        L_ref = W_ref⁻¹ S_ref. The real leg hangs from the measured waist W (IMU orientation,
+        translation anchored on the planned stance sole, step 1), so it should reach
+        L = W⁻¹ P instead. ξ = log(L_ref⁻¹ L) is the sole-frame twist between them; its
+        [v_z, ω_x, ω_y] part is mapped to the six leg joints by the sole's LOCAL Jacobian at the
+        measured posture (the leg joints move the sole relative to the waist). The leg's own
+        tracking error does not enter, so no loop is closed around the swing foot's servos.
+        The correction blends in after lift-off; after touch-down it is held and decays.
+        """
+        cfg = self.config
+        release = 1.0 - cfg.period / cfg.swing_levelling_release
+        swing = sample.swing_foot
+        for k in range(2):
+            if swing is not None and k == swing:
+                continue
+            if self._swing_elapsed[k] > 0.0:  # touched down: hold the last swing correction
+                self._leg_held[k] = self._leg_correction[k]
+                self._swing_elapsed[k] = 0.0
+            self._leg_held[k] *= release
+            self._leg_correction[k] = self._leg_held[k]
+        if swing is None:
+            return self._leg_correction
+        k = int(swing)
+        self._swing_elapsed[k] += cfg.period
+        self._leg_held[k] *= release
+        model, data = self._pin_model, self._ref_data
+        sole_id = self._sole_ids[k]
+        pin.forwardKinematics(model, data, q_ref)
+        sole_reference = pin.updateFramePlacement(model, data, sole_id)
+        # the estimate's data holds the joint Jacobians at the measured posture (step 1)
+        jac = pin.getFrameJacobian(model, self._data, sole_id, pin.LOCAL)[:, self._leg_columns[k]]
+        target = swing_levelling_correction(
+            data.oMi[1].actInv(sole_reference),
+            self._waist_estimate,
+            pin.SE3(sample.feet_rotation[k], sample.feet_position[k]),
+            jac,
+        )
+        u = min(1.0, self._swing_elapsed[k] / cfg.swing_levelling_ramp)
+        w = u * u * (3.0 - 2.0 * u)
+        self._leg_correction[k] = w * target + (1.0 - w) * self._leg_held[k]
+        return self._leg_correction
 
     def _foot_damping(self, ground_wrench, contact, alpha, cop, force, ft_position, ft_rotation):
         """Step 5, foot damping: each loaded, planned-in-contact foot's ankle offsets Δθ move so
