@@ -37,6 +37,8 @@ name                          size         meaning
 ``robot_<i>/next_footstep``   4            x, y, ψ in {W}, +1 right / −1 left (0: none)
 ``robot_<i>/feet_planned``    6            the planned sole poses, {W}
 ``robot_<i>/com_velocity``    3            the controller's filtered CoM velocity estimate
+``robot_<i>/leg_corrections`` 12           the swing levelling's leg-joint corrections,
+                                           right then left leg [rad]
 ============================  ===========  ==============================================
 
 Non-finite entries are 0.
@@ -65,6 +67,7 @@ _ROBOT = (
     ("next_footstep", 4),
     ("feet_planned", 6),
     ("com_velocity", 3),
+    ("leg_corrections", 12),
 )
 
 
@@ -149,6 +152,7 @@ def team_state(core, previous_residual: np.ndarray) -> np.ndarray:
         if record is not None and math.isfinite(record.margins[i]):
             put(key + "zmp_margin", [record.margins[i], 1.0])
         put(key + "q_reference", walker.reference_configuration)
+        put(key + "leg_corrections", walker.leg_corrections)
         gait = walker.gait
         if record is not None:
             walking = record.diagnostics.walking[i]
