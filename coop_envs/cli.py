@@ -3,9 +3,9 @@
 * ``coop-envs demo``: two humanoids carry the box under the analytic symmetry-type controller
   for a few seconds; writes the metrics (JSON) and the plots (PNG) to ``--out``.
 * ``coop-envs report``: the chapter's case studies of §6.2–§6.3 computed by the library.
-* ``coop-envs train | evaluate | walk | walk-sweep | carry | bench | soak``: the same as
-  ``python -m`` of the module in :data:`DELEGATED`, with the same arguments (``coop-envs
-  train --help`` prints that module's help).
+* ``coop-envs train | evaluate | walk | walk-sweep | carry | bench | soak | sensitivity |
+  shake``: the same as ``python -m`` of the module in :data:`DELEGATED`, with the same
+  arguments (``coop-envs train --help`` prints that module's help).
 
 The delegated modules are imported by name when their command runs, so the package's lower
 layers import nothing of ``baselines`` or ``training``, and ``train``/``evaluate`` need the
@@ -28,6 +28,7 @@ DELEGATED = {
     "carry": ("baselines.evaluate", "a carrying episode, or --compare the three controllers"),
     "bench": ("coop_envs.bench", "environment speed, or --against a commit"),
     "soak": ("coop_envs.soak", "long random-action runs: exceptions, NaNs, memory"),
+    "sensitivity": ("coop_envs.sensitivity", "what each action component does within a step"),
     "shake": ("baselines.shake", "dual-arm shake of a box held by friction (§6.5, Fig. 6.33)"),
 }
 """Command → (module whose ``main(argv)`` runs it, one-line help)."""

@@ -53,6 +53,7 @@ def test_help_lists_every_command(capsys):
         "carry",
         "bench",
         "soak",
+        "sensitivity",
         "shake",
     }
 
