@@ -118,7 +118,7 @@ def test_run_writes_config_model_checkpoints_and_logs(run):
 def test_the_starting_policy_is_the_analytic_controller(run):
     config = yaml.safe_load((run / "config.yaml").read_text())
     zero = evaluation_row(
-        config["env_kwargs"], [config["eval_seed"]], lambda obs: np.zeros((2, 21)), 0
+        config["env_kwargs"], [config["eval_seed"]], lambda obs: np.zeros((2, 22)), 0
     )
     assert json.loads((run / "evaluations.json").read_text())[0] == zero
 
@@ -131,8 +131,8 @@ def test_evaluate_takes_the_run_directory_or_a_checkpoint(run, tmp_path, capsys)
     assert "residual" in table and "zero_residual" in table
     assert set(json.loads(path.read_text())["summary"]) == {"residual", "zero_residual"}
     act, config = load_policy(run / "checkpoints" / "rllib_40_steps")
-    actions = act(np.zeros((2, 137), dtype=np.float32))
-    assert actions.shape == (2, 21) and np.all(np.abs(actions) <= 1.0)
+    actions = act(np.zeros((2, 153), dtype=np.float32))
+    assert actions.shape == (2, 22) and np.all(np.abs(actions) <= 1.0)
     assert config["backend"] == "rllib"
 
 
@@ -192,7 +192,7 @@ def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_pat
     assert sorted(p.name for p in modules.iterdir() if p.is_dir()) == ["humanoid_0", "humanoid_1"]
     act, _ = load_policy(out)
     assert act.mapping == {"humanoid_0": "humanoid_0", "humanoid_1": "humanoid_1"}
-    assert act(np.zeros((2, 137), dtype=np.float32)).shape == (2, 21)
+    assert act(np.zeros((2, 153), dtype=np.float32)).shape == (2, 22)
 
 
 def test_the_configuration_builds_no_environment(monkeypatch):
@@ -249,7 +249,7 @@ def test_the_state_env_appends_the_state_to_each_agents_observation():
     assert env.get_observation_space("humanoid_0").shape == (n_obs + n_state,)
     observations, _ = env.reset(seed=5)
     expected, _ = plain.reset(seed=5)
-    zero = {agent: np.zeros(21, dtype=np.float32) for agent in expected}
+    zero = {agent: np.zeros(22, dtype=np.float32) for agent in expected}
     for _ in range(2):  # after the reset, then after a step
         state = env.par_env.state()
         assert state.shape == (n_state,) and np.ptp(state) > 0
@@ -345,7 +345,7 @@ def test_mappo_trains_and_evaluates_on_the_policy_alone(mappo_run, tmp_path, cap
             whole[agent](full[i], update=False)[:n_obs],
         )
         x = torch.as_tensor(whole[agent](full[i], update=False), dtype=torch.float32)[None]
-        mean = module.forward_inference({Columns.OBS: x})[Columns.ACTION_DIST_INPUTS][0, :21]
+        mean = module.forward_inference({Columns.OBS: x})[Columns.ACTION_DIST_INPUTS][0, :22]
         np.testing.assert_allclose(act(obs)[i], np.clip(mean.numpy(), -1, 1), atol=1e-6)
     path = tmp_path / "eval.json"
     argv = ["--model", str(mappo_run), "--episodes", "1", "--json", str(path), "--max-cycles", "5"]

@@ -415,7 +415,7 @@ def verify_checkpoint(path: str | Path) -> dict:
 # ------------------------------------------------------------------ the policy outside RLlib
 class RllibPolicy:
     """The deterministic policy of a saved algorithm, as a function (n_agents, obs) →
-    (n_agents, 21) in [−1, 1]: each agent's observation through its ``MeanStdFilter``
+    (n_agents, 22) in [−1, 1]: each agent's observation through its ``MeanStdFilter``
     statistics (without updating them), then its module's mean action.
 
     Needs ray installed, not running."""
