@@ -80,12 +80,14 @@ __all__ = [
     "TIME_CAP",
     "agent_roles",
     "ego_soles",
+    "footstep_features",
     "label_order",
     "observation_bounds",
     "observation_size",
     "observation_structure",
     "observe",
     "own_labels",
+    "timing_features",
 ]
 
 PREVIEW_TIMES = (0.05, 0.1, 0.2, 0.4)
@@ -241,6 +243,22 @@ class _Ego:
         return np.array([*self.points(pose[:2]), _wrap(pose[2] - self.yaw)])
 
 
+def timing_features(timing) -> np.ndarray:
+    """(6,) a :class:`~coop_envs.walking.gait.GaitTiming` as the observation and the state hold
+    it: phase fraction, segment remaining, lift-off (right, left), touch-down (right, left),
+    times capped at :data:`TIME_CAP`; ``timing`` None (no gait yet): 0, 0 and the caps."""
+    if timing is None:
+        return np.array([0.0, 0.0, TIME_CAP, TIME_CAP, TIME_CAP, TIME_CAP])
+    times = np.minimum([timing.segment_remaining, *timing.lift_off, *timing.touch_down], TIME_CAP)
+    return np.array([timing.phase_fraction, *times])
+
+
+def footstep_features(step) -> np.ndarray:
+    """(4,) a :class:`~coop_envs.walking.footsteps.Footstep`: x, y, ψ in {W}, then +1 for the
+    right foot, −1 for the left."""
+    return np.array([step.x, step.y, step.yaw, 1.0 if step.foot == Foot.RIGHT else -1.0])
+
+
 def ego_soles(core) -> np.ndarray:
     """(n, 3) each robot's ego frame ``[x, y, ψ]`` in {W}: its planned stance sole (module
     docstring), the right sole as the simulator has it before the controller's first step."""
@@ -273,6 +291,7 @@ def observe(core, roles: np.ndarray) -> np.ndarray:
     team = core.team
     t = core.time
     orders = [_label_order(team.basis.labels, i) for i in range(n)]
+    timing_rows = slice(structure["phase_fraction"].start, structure["touch_down"].stop)
     ahead = np.array([max(1, round(tau / core.config.control_period)) for tau in PREVIEW_TIMES])
     if record is None:
         diagnostics = None
@@ -330,23 +349,14 @@ def observe(core, roles: np.ndarray) -> np.ndarray:
         row[structure["gait_phase"].start + int(phase)] = 1.0
         row[structure["swing_sole"]] = ego.pose(feet[1 - stance])
         gait = walker.gait
+        timing = None if gait is None else gait.timing()
+        row[timing_rows] = timing_features(timing)
         if gait is not None:
-            timing = gait.timing()
-            row[structure["phase_fraction"]] = timing.phase_fraction
-            row[structure["segment_remaining"]] = min(timing.segment_remaining, TIME_CAP)
-            row[structure["lift_off"]] = np.minimum(timing.lift_off, TIME_CAP)
-            row[structure["touch_down"]] = np.minimum(timing.touch_down, TIME_CAP)
-            step = timing.next_footstep
-            if step is not None:
-                side = 1.0 if step.foot == Foot.RIGHT else -1.0
-                row[structure["next_footstep"]] = [
-                    *ego.pose(np.array([step.x, step.y, step.yaw])),
-                    side,
-                ]
+            if timing.next_footstep is not None:
+                step = footstep_features(timing.next_footstep)
+                row[structure["next_footstep"]] = [*ego.pose(step[:3]), step[3]]
             com_ahead, zmp_ahead = gait.planned_ahead(ahead)
         else:
-            row[structure["segment_remaining"]] = 0.0
-            row[structure["lift_off"]] = row[structure["touch_down"]] = TIME_CAP
             com_ahead = np.repeat(com[None, :2], len(ahead), axis=0)
             zmp_ahead = np.repeat(0.5 * (feet[0, :2] + feet[1, :2])[None], len(ahead), axis=0)
         row[structure["com_preview"]] = ego.points(com_ahead).ravel()

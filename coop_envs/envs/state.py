@@ -51,9 +51,8 @@ import math
 import numpy as np
 
 from coop_envs.envs.config import ACTION_SIZE
-from coop_envs.envs.observations import TIME_CAP
+from coop_envs.envs.observations import footstep_features, timing_features
 from coop_envs.spatial import so3_log, so3_log_many
-from coop_envs.walking.footsteps import Foot
 
 __all__ = ["state_size", "state_structure", "team_state"]
 
@@ -161,22 +160,11 @@ def team_state(core, previous_residual: np.ndarray) -> np.ndarray:
             put(key + "com_velocity", walking.com_velocity_estimated)
         else:
             put(key + "feet_planned", soles[i])
+        timing = None if gait is None else gait.timing()
+        put(key + "gait_timing", timing_features(timing))
         if gait is None:
-            put(key + "gait_timing", [0.0, 0.0, TIME_CAP, TIME_CAP, TIME_CAP, TIME_CAP])
             continue
         put(key + "preview", [*gait.preview.state.ravel(), *gait.preview.error_sum])
-        timing = gait.timing()
-        put(
-            key + "gait_timing",
-            [
-                timing.phase_fraction,
-                min(timing.segment_remaining, TIME_CAP),
-                *np.minimum(timing.lift_off, TIME_CAP),
-                *np.minimum(timing.touch_down, TIME_CAP),
-            ],
-        )
-        step = timing.next_footstep
-        if step is not None:
-            side = 1.0 if step.foot == Foot.RIGHT else -1.0
-            put(key + "next_footstep", [step.x, step.y, step.yaw, side])
+        if timing.next_footstep is not None:
+            put(key + "next_footstep", footstep_features(timing.next_footstep))
     return np.nan_to_num(out, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
