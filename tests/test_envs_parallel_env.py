@@ -105,22 +105,22 @@ def _zero(env):
         ),
         (
             lambda a: a.update(humanoid_0=np.zeros(20)),
-            "action of humanoid_0 must have shape (22,), got (20,)",
+            "actions must have shape (22,) (the action of humanoid_0), got (20,)",
         ),
         (
             lambda a: a["humanoid_1"].__setitem__(3, np.nan),
-            "action of humanoid_1 has NaN or inf at indices [3]; actions must be finite numbers "
-            "in [-1, 1]",
+            "actions (the action of humanoid_1) have NaN or inf at indices [3] (first 5); "
+            "actions must be finite numbers in [-1, 1]",
         ),
         (
             lambda a: a["humanoid_0"].__setitem__(20, np.inf),
-            "action of humanoid_0 has NaN or inf at indices [20]; actions must be finite numbers "
-            "in [-1, 1]",
+            "actions (the action of humanoid_0) have NaN or inf at indices [20] (first 5); "
+            "actions must be finite numbers in [-1, 1]",
         ),
         (
             lambda a: a.update(humanoid_0="fast"),
-            "action of humanoid_0 must be a numeric array of shape (22,): could not convert "
-            "string to float: 'fast'",
+            "actions must be a numeric array of shape (22,) (the action of humanoid_0): could "
+            "not convert string to float: 'fast'",
         ),
     ],
 )
@@ -155,8 +155,8 @@ def test_out_of_range_clip_and_error():
     with pytest.raises(InvalidActionError) as error:
         strict.step(actions)
     assert str(error.value) == (
-        "action of humanoid_1 is outside [-1, 1] at indices [2, 5] (max |a| = 1.5); scale it "
-        "into [-1, 1] or use out_of_range='clip'"
+        "actions (the action of humanoid_1) are outside [-1, 1] at indices [2, 5] (first 5; "
+        "max |a| = 1.5); scale them into [-1, 1] or use out_of_range='clip'"
     )
 
 

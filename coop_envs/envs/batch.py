@@ -84,21 +84,28 @@ def unit_actions(actions, config: EnvConfig, shape: tuple[int, ...], layout: str
         raise InvalidActionError(f"actions must have shape {shape} ({layout}), got {values.shape}")
     finite = np.isfinite(values)
     if not finite.all():
-        bad = np.argwhere(~finite)[:5].tolist()
+        bad = _first_indices(~finite)
         raise InvalidActionError(
-            f"actions have NaN or inf at indices {bad} (first 5); actions must be finite numbers "
-            "in [-1, 1]"
+            f"actions ({layout}) have NaN or inf at indices {bad} (first 5); actions must be "
+            "finite numbers in [-1, 1]"
         )
     outside = np.abs(values) > 1.0
     if outside.any():
         if config.out_of_range == "error":
-            bad = np.argwhere(outside)[:5].tolist()
+            bad = _first_indices(outside)
             raise InvalidActionError(
-                f"actions are outside [-1, 1] at indices {bad} (first 5; max |a| = "
+                f"actions ({layout}) are outside [-1, 1] at indices {bad} (first 5; max |a| = "
                 f"{np.abs(values).max():.3g}); scale them into [-1, 1] or use out_of_range='clip'"
             )
         values = np.clip(values, -1.0, 1.0)
     return values
+
+
+def _first_indices(mask: np.ndarray) -> list:
+    """The first five indices where ``mask`` holds: ints for a vector, index lists otherwise."""
+    if mask.ndim == 1:
+        return np.flatnonzero(mask)[:5].tolist()
+    return np.argwhere(mask)[:5].tolist()
 
 
 def action_scale(config: EnvConfig) -> np.ndarray:

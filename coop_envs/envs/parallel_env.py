@@ -9,7 +9,13 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from coop_envs.envs.batch import ACTION_STRUCTURE, CarryBatch, InvalidActionError, TeamSnapshot
+from coop_envs.envs.batch import (
+    ACTION_STRUCTURE,
+    CarryBatch,
+    InvalidActionError,
+    TeamSnapshot,
+    unit_actions,
+)
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore
 from coop_envs.envs.observations import observation_bounds, observation_structure
@@ -195,30 +201,9 @@ class CarryParallelEnv(ParallelEnv):
             )
         out = np.zeros((self.config.n_robots, ACTION_SIZE))
         for agent in self.agents:
-            try:
-                value = np.asarray(actions[agent], dtype=float)
-            except (TypeError, ValueError) as error:
-                raise InvalidActionError(
-                    f"action of {agent} must be a numeric array of shape ({ACTION_SIZE},): {error}"
-                ) from error
-            if value.shape != (ACTION_SIZE,):
-                raise InvalidActionError(
-                    f"action of {agent} must have shape ({ACTION_SIZE},), got {value.shape}"
-                )
-            if not np.all(np.isfinite(value)):
-                bad = np.flatnonzero(~np.isfinite(value)).tolist()
-                raise InvalidActionError(
-                    f"action of {agent} has NaN or inf at indices {bad}; actions must be finite "
-                    "numbers in [-1, 1]"
-                )
-            if self.config.out_of_range == "error" and np.any(np.abs(value) > 1.0):
-                bad = np.flatnonzero(np.abs(value) > 1.0).tolist()
-                raise InvalidActionError(
-                    f"action of {agent} is outside [-1, 1] at indices {bad} (max |a| = "
-                    f"{np.abs(value).max():.3g}); scale it into [-1, 1] or use "
-                    "out_of_range='clip'"
-                )
-            out[self._index[agent]] = np.clip(value, -1.0, 1.0)
+            out[self._index[agent]] = unit_actions(
+                actions[agent], self.config, (ACTION_SIZE,), f"the action of {agent}"
+            )
         return out
 
     def step(self, actions):
