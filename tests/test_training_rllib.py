@@ -19,6 +19,7 @@ pytest.importorskip("ray.rllib")
 import torch  # noqa: E402
 from gymnasium.spaces import Box  # noqa: E402
 from ray.rllib.core.columns import Columns  # noqa: E402
+from tiny_training import TINY_RLLIB  # noqa: E402
 
 from coop_envs import cli  # noqa: E402
 from coop_envs.carry_v1 import parallel_env  # noqa: E402
@@ -46,23 +47,11 @@ from training.train import (  # noqa: E402
     train,
 )
 
-TINY = (
-    "ppo.n_steps=20",
-    "ppo.batch_size=20",
-    "ppo.n_epochs=2",
-    "ppo.policy_kwargs.net_arch=[16, 16]",
-    "env_kwargs.max_cycles=10",
-    "eval_every=40",
-    "eval_episodes=1",
-    "checkpoint_every=40",
-)
-"""``--set`` overrides for a run of seconds: 40 agent steps (20 env steps) per iteration."""
-
 
 def _argv(out, timesteps: int, runners: int, *extra: str) -> list[str]:
     argv = ["--backend", "rllib", "--timesteps", str(timesteps), "--seed", "3", "--out", str(out)]
     argv += ["--num-env-runners", str(runners), *extra]
-    for override in TINY:
+    for override in TINY_RLLIB:
         argv += ["--set", override]
     return argv
 

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from tiny_training import TINY_RLLIB
 
 pytest.importorskip("ray")
 pytest.importorskip("ray.rllib")
@@ -31,18 +32,6 @@ ROOT = Path(__file__).resolve().parents[1]
 RAY = Path(sys.executable).parent / "ray"  # the CLI of the ray that this python imports
 START_S = 180  # the head's start, on a loaded 2-core machine
 RUN_S = 600  # one training process (Ray's connection, RLlib's start, two iterations)
-
-TINY = (
-    "ppo.n_steps=20",
-    "ppo.batch_size=20",
-    "ppo.n_epochs=2",
-    "ppo.policy_kwargs.net_arch=[16, 16]",
-    "env_kwargs.max_cycles=10",
-    "eval_episodes=0",
-    "checkpoint_every=40",
-)
-"""``--set`` overrides for a run of seconds (as tests/test_training_rllib.py's, without the
-periodic evaluation): 40 agent steps (20 env steps) per iteration."""
 
 
 def _free_port() -> int:
@@ -142,7 +131,7 @@ def test_a_run_joins_the_cluster_at_ray_address_and_resumes_on_it(head, tmp_path
     out = tmp_path / "joined"
     argv = ["--backend", "rllib", "--timesteps", "40", "--seed", "3", "--out", str(out)]
     argv += ["--num-env-runners", "1", "--ray-address", head]
-    for override in TINY:
+    for override in (*TINY_RLLIB, "eval_episodes=0"):
         argv += ["--set", override]
     _train(*argv)
     summary = json.loads((out / "summary.json").read_text())

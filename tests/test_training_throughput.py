@@ -1,6 +1,7 @@
 """training.throughput: PPO's rate against the batch's raw rate, with the same teams."""
 
-from tests.tiny_training import TINY
+from tiny_training import TINY
+
 from training import throughput
 
 

@@ -11,3 +11,16 @@ TINY = (
     "checkpoint_every=64",
 )
 """``--set`` overrides of ``training/hyperparams/ppo.yaml`` for a run of seconds."""
+
+TINY_RLLIB = (
+    "ppo.n_steps=20",
+    "ppo.batch_size=20",
+    "ppo.n_epochs=2",
+    "ppo.policy_kwargs.net_arch=[16, 16]",
+    "env_kwargs.max_cycles=10",
+    "eval_every=40",
+    "eval_episodes=1",
+    "checkpoint_every=40",
+)
+"""The same for the RLlib backend: 40 agent steps (20 env steps of two humanoids) per
+iteration (RLlib's train batch is ``n_steps`` env steps per runner)."""
