@@ -63,8 +63,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from coop_envs.carry_v1 import parallel_env
-from coop_envs.envs.config import EnvConfigError
+from coop_envs.envs.config import EnvConfig, EnvConfigError
 from training.checkpoints import (
     CheckpointError,
     latest_checkpoint,
@@ -564,9 +563,10 @@ def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, sizes, de
 
 
 def _check_env_kwargs(env_kwargs: dict) -> None:
-    """Invalid environment keyword arguments fail here, before any worker or Ray starts."""
+    """Invalid environment keyword arguments fail here, before any worker or Ray starts (the
+    configuration's own checks; no environment is built)."""
     try:
-        parallel_env(**env_kwargs)
+        EnvConfig.from_kwargs(**env_kwargs)
     except EnvConfigError as error:
         raise TrainConfigError(f"env_kwargs: {error}") from error
 
