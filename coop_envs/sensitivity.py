@@ -4,14 +4,15 @@ coop_envs.sensitivity``.
 ::
 
     python -m coop_envs.sensitivity [--robots 2] [--states 4] [--start 2.0] [--spacing 0.2]
-        [--horizon 0.8] [--agent 0] [--seed 0] [--set KEY=VALUE ...] [--json PATH]
+        [--horizon 0.8] [--hold SECONDS] [--agent 0] [--seed 0] [--set KEY=VALUE ...]
+        [--json PATH]
 
 From ``--states`` states of one zero-action episode of ``carry_v1`` (the first ``--start`` s
 after the settle, then every ``--spacing`` s, so that they sample the gait's phases), each
-action component of agent ``--agent`` is set to +1 and to −1 for one decision period, then
-the action is zero again. Over the next ``--horizon`` s (one step cycle: 0.8 s) each rollout is
-compared with the zero-action rollout from the same state (snapshots,
-:meth:`CarryParallelEnv.snapshot`):
+action component of agent ``--agent`` is set to +1 and to −1 for one decision period (or
+held for ``--hold`` s, at most the horizon), then the action is zero again. Over the next
+``--horizon`` s from the pulse's start (one step cycle: 0.8 s), each rollout is compared with
+the zero-action rollout from the same state (snapshots, :meth:`CarryParallelEnv.snapshot`):
 
 * ``dF_AB``: the change of the peak of ‖f^I − f^I,des‖ on the label between the first two
   robots (F^I_AB, where the touch-down spikes are) [N];
@@ -104,13 +105,21 @@ def sensitivity(
     seed: int = 0,
     components=None,
     env_kwargs: dict | None = None,
+    hold: float | None = None,
 ) -> list[Effect]:
     """The pulse responses of the module docstring, one :class:`Effect` per component and
-    sign (``components``: indices, default all 21)."""
+    sign (``components``: indices, default all 22; ``hold``: how long the pulse lasts [s],
+    default one decision period, rounded to whole decisions)."""
     components = range(ACTION_SIZE) if components is None else components
     kwargs = {"n_robots": n_robots, **(env_kwargs or {})}
     decision = CarryParallelEnv(**kwargs).config.decision_period
     decisions = max(1, round(horizon / decision))
+    held = 1 if hold is None else max(1, round(hold / decision))
+    if held > decisions:
+        raise ValueError(
+            f"hold ({hold} s, {held} decisions) must not exceed the horizon ({horizon} s, "
+            f"{decisions} decisions)"
+        )
     span = start + (states - 1) * spacing + horizon
     kwargs.setdefault("max_cycles", round(span / decision) + 2)
     env = CarryParallelEnv(**kwargs)
@@ -134,10 +143,10 @@ def sensitivity(
         env.restore(snapshot)
         recorder.rows.clear()
         env.step(first)
-        for _ in range(decisions - 1):
+        for j in range(1, decisions):
             if not env.agents:
                 break
-            env.step(zero)
+            env.step(first if j < held else zero)
         return recorder.summary(label_ab)
 
     baselines = [rollout(s, zero) for s in snapshots]
@@ -212,6 +221,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--spacing", type=float, default=0.2, help="between the states [s]")
     parser.add_argument("--horizon", type=float, default=0.8, help="measured after a pulse [s]")
+    parser.add_argument(
+        "--hold", type=float, help="how long each pulse lasts [s] (default: one decision)"
+    )
     parser.add_argument("--agent", type=int, default=0)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
@@ -219,6 +231,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.states < 1 or args.horizon <= 0 or args.spacing <= 0 or args.start < 0:
         parser.error("--states must be ≥ 1, --horizon and --spacing > 0, --start ≥ 0")
+    if args.hold is not None and not 0 < args.hold <= args.horizon:
+        parser.error(f"--hold must lie in (0, --horizon = {args.horizon}] s, got {args.hold}")
     t0 = time.perf_counter()
     effects = sensitivity(
         args.robots,
@@ -229,6 +243,7 @@ def main(argv: list[str] | None = None) -> int:
         args.agent,
         args.seed,
         env_kwargs=_parse_set(args.set),
+        hold=args.hold,
     )
     print(markdown_table(effects))
     dead = sorted({e.component for e in effects} - {e.component for e in effects if e.acts()})

@@ -35,3 +35,13 @@ def test_the_table_and_the_command_line(effects, tmp_path, capsys):
     assert "components that act on neither sign" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         sensitivity.main(["--states", "0"])
+
+
+def test_a_held_pulse_lasts_and_cannot_outlast_the_horizon(effects):
+    held = sensitivity.sensitivity(states=1, start=0.2, horizon=0.1, hold=0.06, components=[0])
+    # the hand offset held for three decisions loads the grasp longer than the one-decision pulse
+    assert abs(held[0].dF_AB[0]) > abs(effects[0].dF_AB[0])
+    with pytest.raises(ValueError, match=r"hold \(0.2 s, 10 decisions\) must not exceed"):
+        sensitivity.sensitivity(states=1, start=0.2, horizon=0.1, hold=0.2, components=[0])
+    with pytest.raises(SystemExit):
+        sensitivity.main(["--horizon", "0.1", "--hold", "0.5"])
