@@ -200,6 +200,7 @@ def test_the_configuration_builds_no_environment(monkeypatch):
         config = ppo_config(entry, env_kwargs, section, 0, 1, "cpu")
         (spec,) = config.rl_module_spec.rl_module_specs.values()
         assert spec.model_config["obs_size"] == n_obs and spec.model_config["critic"] == critic
+        assert config.sample_timeout_s is None  # a slow rollout is waited for, not dropped
 
 
 def test_bad_input_is_explained(tmp_path, capsys):

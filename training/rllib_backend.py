@@ -285,7 +285,7 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
     else:
         module_ids, mapping = agents, _to_own
     # an agent's observation size depends on n_robots alone: no environment is built here
-    # (training.train has built one to check env_kwargs; the env runners build their own)
+    # (the env runners build their own)
     obs_size = observation_size(n_robots)
     model_config = _model_config(ppo, entry["zero_init_action"], section["critic"], obs_size)
     spec = MultiRLModuleSpec(
@@ -299,6 +299,10 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
         "num_env_runners": section["num_env_runners"],
         "num_envs_per_env_runner": num_envs,
         "num_cpus_per_env_runner": 1,
+        # wait for the runners however long a rollout takes: RLlib's 60 s default returned an
+        # empty iteration (no samples, no metrics) when one runner's 512 env steps took longer
+        # on a loaded 2-core machine; a runner that dies is still reported by Ray
+        "sample_timeout_s": None,
     }
     if norm["obs"]:
         runners["env_to_module_connector"] = _mean_std_filter(float(norm["clip_obs"]))
