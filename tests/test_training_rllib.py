@@ -6,6 +6,7 @@ run, its evaluation and its resumption."""
 from __future__ import annotations
 
 import json
+import os
 import pickle
 import shutil
 
@@ -29,7 +30,9 @@ from training.checkpoints import CheckpointError  # noqa: E402
 from training.evaluate import load_policy  # noqa: E402
 from training.rllib_backend import (  # noqa: E402
     CRITICS,
+    WORKER_NICENESS,
     _filters,
+    _start_ray,
     latest_rllib_checkpoint,
     ppo_config,
     rllib_section,
@@ -201,6 +204,21 @@ def test_the_configuration_builds_no_environment(monkeypatch):
         (spec,) = config.rl_module_spec.rl_module_specs.values()
         assert spec.model_config["obs_size"] == n_obs and spec.model_config["critic"] == critic
         assert config.sample_timeout_s is None  # a slow rollout is waited for, not dropped
+
+
+def test_a_local_instance_runs_the_env_runners_at_normal_priority(monkeypatch):
+    # Ray's default worker niceness is 15: the env runners would yield to any other work while
+    # the learner does not. What ray.init sees of the variable is what its raylet reads.
+    import ray
+
+    seen = []
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", lambda **kwargs: seen.append(os.environ.get(WORKER_NICENESS)))
+    section = rllib_section(load_config(DEFAULT_CONFIG, "carry_v1"), None, 1, None)
+    monkeypatch.delenv(WORKER_NICENESS, raising=False)
+    assert _start_ray(None, section) and seen == ["0"]
+    monkeypatch.setenv(WORKER_NICENESS, "10")  # the user's choice wins
+    assert _start_ray(None, section) and seen == ["0", "10"]
 
 
 def test_bad_input_is_explained(tmp_path, capsys):

@@ -90,6 +90,7 @@ __all__ = [
     "CRITICS",
     "POLICIES",
     "RLLIB_DEFAULTS",
+    "WORKER_NICENESS",
     "RllibPolicy",
     "is_rllib_checkpoint",
     "latest_rllib_checkpoint",
@@ -148,6 +149,9 @@ _PPO_TO_RLLIB = {
     "n_epochs": "num_epochs",
     "batch_size": "minibatch_size",
 }
+WORKER_NICENESS = "RAY_worker_niceness"
+"""The environment variable of Ray's worker niceness (15 when unset), read when Ray starts."""
+
 _PPO_NOT_READ = {"policy", "target_kl", "n_steps", "policy_kwargs"}
 _POLICY_KWARGS = {"net_arch", "activation_fn", "log_std_init"}
 _CHECKPOINT = re.compile(r"^rllib_(\d+)_steps$")
@@ -528,6 +532,11 @@ def _start_ray(address: str | None, section: dict) -> bool:
             f"local Ray instance has {cpus} (rllib.num_cpus, at most {cores} cores "
             "here); use fewer runners or --ray-address to join a cluster"
         )
+    # Ray starts its worker processes at niceness 15 unless RAY_worker_niceness says otherwise,
+    # so the env runners yield to any other work on the machine while the learner (in this
+    # process) does not. A local instance runs them at the driver's priority; a value already
+    # in the environment wins (docs/design.md, "Training on RLlib").
+    os.environ.setdefault(WORKER_NICENESS, "0")
     ray.init(num_cpus=cpus, include_dashboard=False, runtime_env=runtime_env)
     return True
 
