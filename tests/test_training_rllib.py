@@ -188,8 +188,8 @@ def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_pat
 
 
 def test_the_configuration_builds_no_environment(monkeypatch):
-    # the module's input size comes from n_robots alone, and training.train checks env_kwargs
-    # with EnvConfig's own validation
+    # the RLlib start-up builds carry_v1 once, in training.train's check of env_kwargs: the
+    # module's input size comes from n_robots alone
     entry = load_config(DEFAULT_CONFIG, "carry_v1")
     env_kwargs = {**entry["env_kwargs"], "n_robots": 2}
     n_obs, _ = sizes(env_kwargs)

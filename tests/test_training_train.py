@@ -189,6 +189,11 @@ def test_bad_env_keyword_fails_before_training(tmp_path):
         train(TrainArgs(timesteps=8, out=str(tmp_path / "r"), overrides=("env_kwargs.speed=2.0",)))
     assert str(error.value) == "env_kwargs: speed must be a finite |v| ≤ 0.5 m/s, got 2.0"
     assert not (tmp_path / "r").exists()
+    # a check that only the scene makes (EnvConfig alone accepts this size) fails early too
+    short = ("env_kwargs.object_size=[0.6, 0.2, 0.3]",)
+    with pytest.raises(TrainConfigError, match=r"env_kwargs: object_size y = 0.200 m is too short"):
+        train(TrainArgs(timesteps=8, out=str(tmp_path / "s"), overrides=short))
+    assert not (tmp_path / "s").exists()
     with pytest.raises(SystemExit):
         main(["--timesteps", "8", "--out", str(tmp_path), "--set", "env_kwargs.speed=2.0"])
 

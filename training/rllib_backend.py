@@ -289,7 +289,7 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
     else:
         module_ids, mapping = agents, _to_own
     # an agent's observation size depends on n_robots alone: no environment is built here
-    # (the env runners build their own)
+    # (training.train has built one to check env_kwargs; the env runners build their own)
     obs_size = observation_size(n_robots)
     model_config = _model_config(ppo, entry["zero_init_action"], section["critic"], obs_size)
     spec = MultiRLModuleSpec(

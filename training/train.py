@@ -63,7 +63,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from coop_envs.envs.config import EnvConfig, EnvConfigError
+from coop_envs.carry_v1 import parallel_env
+from coop_envs.envs.config import EnvConfigError
 from training.checkpoints import (
     CheckpointError,
     latest_checkpoint,
@@ -563,10 +564,12 @@ def _learn(model, venv, args: TrainArgs, out: Path, entry, env_kwargs, sizes, de
 
 
 def _check_env_kwargs(env_kwargs: dict) -> None:
-    """Invalid environment keyword arguments fail here, before any worker or Ray starts (the
-    configuration's own checks; no environment is built)."""
+    """Invalid environment keyword arguments fail here, before any worker or Ray starts.
+
+    It builds the environment: some checks live in the scene, not in ``EnvConfig`` (an object
+    too short for the hands, found when the scene is compiled)."""
     try:
-        EnvConfig.from_kwargs(**env_kwargs)
+        parallel_env(**env_kwargs)
     except EnvConfigError as error:
         raise TrainConfigError(f"env_kwargs: {error}") from error
 
