@@ -1,0 +1,161 @@
+"""A constant residual against the zero residual (the analytic controller) on the same seeds:
+``python -m training.constant``.
+
+::
+
+    python -m training.constant --action AGENT:COMPONENT=VALUE [--action ...] [--robots 2]
+        [--episodes 10] [--seed 1000] [--config training/hyperparams/ppo.yaml]
+        [--set SECTION.KEY=VALUE ...] --json PATH [--table PATH]
+
+Every decision, agent ``AGENT`` (its index, or ``*`` for every agent) sends ``VALUE`` (a unit
+action in [−1, 1], as a policy sends it) on action component ``COMPONENT`` (its index 0–21 or
+its name, e.g. ``internal_force.x``: :func:`coop_envs.sensitivity.component_names`); the other
+components are zero. The components are in each agent's ego frame, so on the label between two
+robots that face each other the same push needs opposite signs, e.g. ``--action
+0:internal_force.x=-0.5 --action 1:internal_force.x=0.5``.
+
+The environment's keyword arguments are the hyperparameter file's ``env_kwargs`` for
+``carry_v1`` (``--set env_kwargs.KEY=VALUE`` overrides them, as in :mod:`training.train`), so
+a constant is measured on the interface a policy is trained on. The table and the JSON are
+:func:`training.evaluate.compare_policies`' (the column ``residual`` is the constant).
+
+Why it exists: a constant residual is a retuned analytic controller, not a learned one. It is
+the reference that says how much of a learned residual's gain a state-independent offset
+already gives, and so how much is left for timing and state (docs/design.md, "What a constant
+residual reaches").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from baselines.evaluate import markdown_table, to_json
+from coop_envs.envs.config import ACTION_SIZE
+from coop_envs.sensitivity import component_names
+from training.evaluate import compare_policies, without_series
+from training.train import DEFAULT_CONFIG, TrainConfigError, load_config
+
+__all__ = ["constant_policy", "main", "parse_action"]
+
+
+def parse_action(text: str, n_agents: int) -> tuple[list[int], int, float]:
+    """``AGENT:COMPONENT=VALUE`` → (agents, component index, value).
+
+    Raises:
+        ValueError: the text is malformed, the agent or component does not exist, or the value
+            is not a number in [−1, 1].
+    """
+    names = component_names()
+    head, sep, value_text = text.partition("=")
+    agent_text, colon, component_text = head.partition(":")
+    if not sep or not colon:
+        raise ValueError(
+            f"--action takes AGENT:COMPONENT=VALUE (e.g. 0:internal_force.x=-0.5 or "
+            f"*:force_gain=1), got {text!r}"
+        )
+    if agent_text.strip() == "*":
+        agents = list(range(n_agents))
+    else:
+        try:
+            agent = int(agent_text)
+        except ValueError:
+            raise ValueError(f"--action {text!r}: the agent must be an index or *") from None
+        if not 0 <= agent < n_agents:
+            raise ValueError(
+                f"--action {text!r}: agent {agent} does not exist; there are {n_agents} "
+                f"(0–{n_agents - 1})"
+            )
+        agents = [agent]
+    component_text = component_text.strip()
+    if component_text in names:
+        component = names.index(component_text)
+    else:
+        try:
+            component = int(component_text)
+        except ValueError:
+            raise ValueError(
+                f"--action {text!r}: unknown component {component_text!r}; give its index "
+                f"0–{ACTION_SIZE - 1} or one of {names}"
+            ) from None
+        if not 0 <= component < ACTION_SIZE:
+            raise ValueError(
+                f"--action {text!r}: component {component} is not in 0–{ACTION_SIZE - 1}"
+            )
+    try:
+        value = float(value_text)
+    except ValueError:
+        raise ValueError(f"--action {text!r}: the value must be a number") from None
+    if not -1.0 <= value <= 1.0:
+        raise ValueError(
+            f"--action {text!r}: the value is a unit action and must lie in [-1, 1], got "
+            f"{value} (the environment's *_bound keyword arguments set the physical scale)"
+        )
+    return agents, component, value
+
+
+def constant_policy(actions: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """A policy function (as :func:`training.evaluate.run_episode` takes) that returns the
+    (n_agents, 22) ``actions`` whatever it observes."""
+    actions = np.array(actions, dtype=np.float64)
+    if actions.ndim != 2 or actions.shape[1] != ACTION_SIZE:
+        raise ValueError(f"actions must be (n_agents, {ACTION_SIZE}), got {actions.shape}")
+    if not np.all(np.abs(actions) <= 1.0):
+        raise ValueError("actions are unit actions and must lie in [-1, 1]")
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        if obs.shape[0] != actions.shape[0]:
+            raise ValueError(
+                f"the constant has {actions.shape[0]} agents, the environment {obs.shape[0]}"
+            )
+        return actions.copy()
+
+    return act
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m training.constant", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("--action", action="append", required=True, metavar="AGENT:COMPONENT=VALUE")
+    parser.add_argument("--robots", type=int, default=2, choices=(2, 4))
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=1000, help="first held-out seed")
+    parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML")
+    parser.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    parser.add_argument("--spike-threshold", type=float, default=50.0, help="[N]")
+    parser.add_argument("--json", required=True, metavar="PATH")
+    parser.add_argument("--table", metavar="PATH", help="write the markdown table here")
+    args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error(f"--episodes must be ≥ 1, got {args.episodes}")
+    try:
+        entry = load_config(args.config, "carry_v1", args.set)
+    except TrainConfigError as error:
+        parser.error(str(error))
+    env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
+    actions = np.zeros((args.robots, ACTION_SIZE))
+    for text in args.action:
+        try:
+            agents, component, value = parse_action(text, args.robots)
+        except ValueError as error:
+            parser.error(str(error))
+        actions[agents, component] = value
+    seeds = range(args.seed, args.seed + args.episodes)
+    comparison = compare_policies(constant_policy(actions), env_kwargs, seeds, args.spike_threshold)
+    comparison = {**without_series(comparison), "env_kwargs": env_kwargs, "actions": actions}
+    Path(args.json).write_text(json.dumps(comparison, indent=2, default=to_json))
+    table = markdown_table(comparison)
+    print(table)
+    if args.table:
+        Path(args.table).write_text(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
