@@ -44,6 +44,7 @@ from baselines.evaluate import markdown_table, summary_row, to_json
 from baselines.video import write_video
 from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
+from training.action_subset import expand_actions, resolve_components
 from training.paths import normalizer_path
 
 __all__ = [
@@ -182,7 +183,8 @@ def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], d
             path = path / "model"
     if path.is_file():
         model, config, normalizer = load_run(path)
-        return policy_function(model, normalizer), config
+        components = resolve_components(config.get("action_components"))
+        return policy_function(model, normalizer, components), config
     if not path.is_dir():
         raise FileNotFoundError(
             f"no model at {path}; pass a run directory of python -m training.train, its "
@@ -204,15 +206,20 @@ def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], d
     return RllibPolicy.from_checkpoint(path, agents), config
 
 
-def policy_function(model, normalizer=None) -> Callable[[np.ndarray], np.ndarray]:
-    """A deterministic (n_agents, obs) → (n_agents, act) function of an SB3 model;
-    ``normalizer`` (a ``VecNormalize``) normalises the observations as in training."""
+def policy_function(
+    model, normalizer=None, components: tuple[int, ...] | None = None
+) -> Callable[[np.ndarray], np.ndarray]:
+    """A deterministic (n_agents, obs) → (n_agents, 22) function of an SB3 model;
+    ``normalizer`` (a ``VecNormalize``) normalises the observations as in training;
+    ``components``: the action components the model outputs (the run's
+    ``action_components``, :mod:`training.action_subset`), the others zero; None: all 22."""
 
     def act(obs: np.ndarray) -> np.ndarray:
         if normalizer is not None:
             obs = normalizer.normalize_obs(obs)
         actions, _ = model.predict(obs, deterministic=True)
-        return np.clip(actions, -1.0, 1.0)
+        actions = np.clip(actions, -1.0, 1.0)
+        return actions if components is None else expand_actions(actions, components)
 
     return act
 

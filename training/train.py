@@ -65,6 +65,8 @@ import yaml
 
 from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.config import EnvConfigError
+from coop_envs.sensitivity import component_names
+from training.action_subset import resolve_components
 from training.checkpoints import (
     CheckpointError,
     latest_checkpoint,
@@ -90,6 +92,7 @@ __all__ = [
 DEFAULT_CONFIG = Path(__file__).parent / "hyperparams" / "ppo.yaml"
 ENV_IDS = ("carry_v1",)
 _SECTIONS = {
+    "action_components",
     "n_envs",
     "num_envs",
     "checkpoint_every",
@@ -238,6 +241,13 @@ def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
     entry.setdefault("eval_episodes", 2)
     entry.setdefault("eval_seed", 100_000)
     entry.setdefault("zero_init_action", True)
+    try:
+        components = resolve_components(entry.setdefault("action_components", None))
+    except ValueError as error:
+        raise TrainConfigError(f"{path}: {error}") from None
+    if components is not None:  # recorded by name in config.yaml
+        names = component_names()
+        entry["action_components"] = [names[k] for k in components]
     normalize = entry.setdefault("normalize", {})
     if not isinstance(normalize, dict) or set(normalize) - _NORMALIZE_KEYS:
         raise TrainConfigError(
@@ -396,7 +406,11 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
 
         def evaluate(self) -> None:
             t0 = time.perf_counter()
-            act = policy_function(self.model, self.model.get_vec_normalize_env())
+            act = policy_function(
+                self.model,
+                self.model.get_vec_normalize_env(),
+                resolve_components(entry.get("action_components")),
+            )
             row = evaluation_row(env_kwargs, self.seeds, act, self.num_timesteps)
             for key, value in row.items():
                 if key != "timesteps" and value is not None:
@@ -446,7 +460,7 @@ def train(args: TrainArgs) -> dict:
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from training.vec_env import carry_vec_env
+    from training.vec_env import ActionSubsetVecEnv, carry_vec_env
 
     out = Path(args.out)
     if args.resume:
@@ -455,6 +469,7 @@ def train(args: TrainArgs) -> dict:
         n_envs = int(saved["n_envs"])
         num_envs = int(saved.get("num_envs", 1))
         env_kwargs = dict(saved["env_kwargs"])
+        entry["action_components"] = saved.get("action_components")  # absent before it existed
         normalized = bool(entry["normalize"]["obs"] or entry["normalize"]["reward"])
         checkpoint_path = latest_checkpoint(out / "checkpoints", normalized)
         if checkpoint_path is None:
@@ -484,6 +499,9 @@ def train(args: TrainArgs) -> dict:
     if not args.resume:
         (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
     venv = VecMonitor(carry_vec_env(env_kwargs, n_envs, num_envs, subprocess=args.subprocess))
+    components = resolve_components(entry["action_components"])
+    if components is not None:
+        venv = ActionSubsetVecEnv(venv, components)
     norm = entry["normalize"]
     if args.resume:
         try:
@@ -597,6 +615,7 @@ def _resolved_config(
             },
             "normalize": entry["normalize"],
             "zero_init_action": bool(entry["zero_init_action"]),
+            "action_components": entry.get("action_components"),
             "ppo": entry["ppo"],
         }
     )
@@ -646,6 +665,11 @@ def _train_rllib(args: TrainArgs) -> dict:
         section = rllib_backend.rllib_section(entry, None, None)
     else:
         entry = load_config(args.config, args.env, args.overrides)
+        if entry["action_components"] is not None:
+            raise TrainConfigError(
+                "action_components is supported by the sb3 backend only; set it to null (all "
+                "22 components) for --backend rllib"
+            )
         num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
         env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
         section = rllib_backend.rllib_section(

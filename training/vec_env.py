@@ -20,6 +20,9 @@ does not give:
 
 The agents of a team must end their episode together (as ``carry_v1``'s do): an agent that
 leaves alone raises :class:`AgentSetError`, since SB3 slots cannot be left empty.
+
+:class:`ActionSubsetVecEnv` lets the policy act on a subset of the 22 action components
+(:mod:`training.action_subset`).
 """
 
 from __future__ import annotations
@@ -33,13 +36,15 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from coop_envs.envs.batch import CarryBatch, unit_actions
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.observations import observation_bounds
+from training.action_subset import expand_actions
 
 __all__ = [
+    "ActionSubsetVecEnv",
     "AgentSetError",
     "AgentSlots",
     "ParallelEnvVecEnv",
@@ -437,3 +442,26 @@ def carry_vec_env(
             raise ValueError(f"{name} must be an integer ≥ 1, got {value!r}")
     slots_fn = functools.partial(TeamSlots, dict(env_kwargs), teams, threads)
     return SlotsVecEnv([slots_fn] * n_processes, subprocess=subprocess)
+
+
+class ActionSubsetVecEnv(VecEnvWrapper):
+    """An SB3 vectorised carrying environment whose agents act on ``components`` only."""
+
+    def __init__(self, venv, components: tuple[int, ...]) -> None:
+        if venv.action_space.shape != (ACTION_SIZE,):
+            raise ValueError(
+                f"ActionSubsetVecEnv wraps an environment with {ACTION_SIZE} action components, "
+                f"got action space {venv.action_space}"
+            )
+        self.components = tuple(components)
+        space = spaces.Box(-1.0, 1.0, (len(self.components),), dtype=venv.action_space.dtype)
+        super().__init__(venv, action_space=space)
+
+    def reset(self):
+        return self.venv.reset()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self.venv.step_async(expand_actions(actions, self.components))
+
+    def step_wait(self):
+        return self.venv.step_wait()

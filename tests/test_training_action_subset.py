@@ -1,0 +1,96 @@
+"""Training on a subset of the action components: parsing, the SB3 adapter, a run that trains,
+evaluates and resumes on it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from tests.tiny_training import TINY
+from training.action_subset import expand_actions, resolve_components
+from training.evaluate import load_policy
+from training.train import TrainArgs, TrainConfigError, load_config, resume_args, train
+from training.vec_env import ActionSubsetVecEnv, carry_vec_env
+
+SUBSET = "action_components=[internal_force.x, 21, internal_force.y]"
+
+
+def test_components_are_named_or_indexed_and_sorted():
+    assert resolve_components(None) is None
+    assert resolve_components(["force_gain", "internal_force.x", 16]) == (15, 16, 21)
+    assert resolve_components((0,)) == (0,)
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ("force_gain", "must be a list"),
+        ([], "is empty"),
+        (["internal_force.w"], "unknown component 'internal_force.w'"),
+        ([22], "index 22 is not in 0–21"),
+        ([True], "neither a name nor an index"),
+        ([15, "internal_force.x"], "names a component twice"),
+    ],
+)
+def test_a_bad_subset_says_what_was_wrong(spec, message):
+    with pytest.raises(ValueError, match=message):
+        resolve_components(spec)
+
+
+def test_the_yaml_entry_checks_and_names_the_subset():
+    entry = load_config("training/hyperparams/ppo.yaml", "carry_v1", [SUBSET])
+    assert entry["action_components"] == ["internal_force.x", "internal_force.y", "force_gain"]
+    assert load_config("training/hyperparams/ppo.yaml", "carry_v1")["action_components"] is None
+    with pytest.raises(TrainConfigError, match="unknown component 'nope'"):
+        load_config("training/hyperparams/ppo.yaml", "carry_v1", ["action_components=[nope]"])
+
+
+def test_expanded_actions_are_zero_outside_the_subset():
+    full = expand_actions(np.array([[0.5, -1.0], [0.25, 1.0]]), (15, 21))
+    assert full.shape == (2, 22)
+    np.testing.assert_array_equal(full[:, [15, 21]], [[0.5, -1.0], [0.25, 1.0]])
+    assert np.count_nonzero(full) == 4
+    with pytest.raises(ValueError, match=r"expected \(n, 2\) actions"):
+        expand_actions(np.zeros((2, 3)), (15, 21))
+
+
+def test_the_adapter_sends_the_full_action_to_the_environment():
+    base = carry_vec_env({"max_cycles": 3, "settle_time": 0.0}, 1, subprocess=False)
+    venv = ActionSubsetVecEnv(base, (15, 21))
+    try:
+        assert venv.action_space.shape == (2,)
+        assert venv.num_envs == base.num_envs == 2
+        sent = []
+        step_async = base.step_async
+        base.step_async = lambda actions: (sent.append(actions), step_async(actions))[1]
+        venv.reset()
+        obs, rewards, _, _ = venv.step(np.array([[0.5, 1.0], [-0.5, -1.0]]))
+        assert obs.shape == (2, base.observation_space.shape[0]) and np.all(np.isfinite(rewards))
+        assert sent[0].shape == (2, 22)
+        np.testing.assert_array_equal(sent[0][:, [15, 21]], [[0.5, 1.0], [-0.5, -1.0]])
+        with pytest.raises(ValueError, match="wraps an environment with 22 action components"):
+            ActionSubsetVecEnv(venv, (0,))
+    finally:
+        venv.close()
+
+
+def test_a_run_on_a_subset_trains_evaluates_and_resumes(tmp_path):
+    out = tmp_path / "run"
+    args = TrainArgs(
+        timesteps=64,
+        out=str(out),
+        overrides=(*TINY, SUBSET, "env_kwargs.settle_time=0.0", "env_kwargs.max_cycles=25"),
+        n_envs=1,
+        subprocess=False,
+        progress_bar=False,
+    )
+    train(args)
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["action_components"] == ["internal_force.x", "internal_force.y", "force_gain"]
+    act, _ = load_policy(out)
+    actions = act(np.zeros((2, 153)))
+    assert actions.shape == (2, 22)
+    assert np.count_nonzero(np.delete(actions, [15, 16, 21], axis=1)) == 0
+    summary = train(resume_args(out, timesteps=128, subprocess=False, progress_bar=False))
+    assert summary["resumed_from"] is not None and summary["agent_steps"] >= 128
