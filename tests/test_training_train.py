@@ -149,9 +149,9 @@ def test_config_errors_say_what_is_valid(tmp_path):
     with pytest.raises(TrainConfigError) as error:
         load_config(path, "carry_v1")
     assert str(error.value) == (
-        f"{path}: entry 'carry_v1' has unknown keys ['n_env']; valid ones are ['checkpoint_every', "
-        "'env_kwargs', 'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'normalize', "
-        "'num_envs', 'ppo', 'rllib', 'zero_init_action']"
+        f"{path}: entry 'carry_v1' has unknown keys ['n_env']; valid ones are "
+        "['action_components', 'checkpoint_every', 'env_kwargs', 'eval_episodes', 'eval_every', "
+        "'eval_seed', 'n_envs', 'normalize', 'num_envs', 'ppo', 'rllib', 'zero_init_action']"
     )
     with pytest.raises(TrainConfigError) as error:
         load_config(path, "carry_v2")
