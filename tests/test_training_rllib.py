@@ -236,6 +236,7 @@ def test_bad_input_is_explained(tmp_path, capsys):
         "rllib.learner_threads=0": r"rllib.learner_threads must be an integer ≥ 1 or null",
         "ppo.use_sde=true": r"ppo keys \['use_sde'\] have no RLlib counterpart",
         "ppo.batch_size=100000": r"ppo.batch_size 100000 exceeds the rollout",
+        "action_components=[force_gain]": r"action_components is supported by the sb3 backend",
     }
     for override, message in cases.items():
         with pytest.raises(TrainConfigError, match=message):
