@@ -80,7 +80,7 @@ def test_a_run_on_a_subset_trains_evaluates_and_resumes(tmp_path):
     args = TrainArgs(
         timesteps=64,
         out=str(out),
-        overrides=(*TINY, SUBSET, "env_kwargs.settle_time=0.0", "env_kwargs.max_cycles=25"),
+        overrides=(*TINY, SUBSET, "env_kwargs.settle_time=0.0"),
         n_envs=1,
         subprocess=False,
         progress_bar=False,
