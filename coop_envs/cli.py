@@ -3,13 +3,13 @@
 * ``coop-envs demo``: two humanoids carry the box under the analytic symmetry-type controller
   for a few seconds; writes the metrics (JSON) and the plots (PNG) to ``--out``.
 * ``coop-envs report``: the chapter's case studies of §6.2–§6.3 computed by the library.
-* ``coop-envs train | evaluate | walk | walk-sweep | carry | bench | soak | sensitivity |
-  shake``: the same as ``python -m`` of the module in :data:`DELEGATED`, with the same
-  arguments (``coop-envs train --help`` prints that module's help).
+* ``coop-envs train | evaluate | constant | walk | walk-sweep | carry | bench | soak |
+  sensitivity | shake``: the same as ``python -m`` of the module in :data:`DELEGATED`, with
+  the same arguments (``coop-envs train --help`` prints that module's help).
 
 The delegated modules are imported by name when their command runs, so the package's lower
-layers import nothing of ``baselines`` or ``training``, and ``train``/``evaluate`` need the
-``train`` extra only when they are used.
+layers import nothing of ``baselines`` or ``training``, and ``train``, ``evaluate`` and
+``constant`` need the ``train`` extra only when they are used.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from pathlib import Path
 DELEGATED = {
     "train": ("training.train", "train a residual policy (PPO)"),
     "evaluate": ("training.evaluate", "evaluate a trained policy against the analytic controller"),
+    "constant": ("training.constant", "a constant residual against the analytic controller"),
     "walk": ("baselines.walk", "one humanoid stands, then walks (closed loop)"),
     "walk-sweep": ("baselines.walk_sweep", "the walking targets over seeds 0–9"),
     "carry": ("baselines.evaluate", "a carrying episode, or --compare the three controllers"),

@@ -48,6 +48,7 @@ def test_help_lists_every_command(capsys):
     assert set(DELEGATED) == {
         "train",
         "evaluate",
+        "constant",
         "walk",
         "walk-sweep",
         "carry",
