@@ -28,17 +28,14 @@ residual reaches").
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 
-from baselines.evaluate import markdown_table, to_json
 from coop_envs.envs.config import ACTION_SIZE
 from coop_envs.sensitivity import component_names
-from training.evaluate import compare_policies, without_series
+from training.evaluate import compare_policies, write_comparison
 from training.train import DEFAULT_CONFIG, TrainConfigError, load_config
 
 __all__ = ["constant_policy", "main", "parse_action"]
@@ -148,12 +145,9 @@ def main(argv: list[str] | None = None) -> int:
         actions[agents, component] = value
     seeds = range(args.seed, args.seed + args.episodes)
     comparison = compare_policies(constant_policy(actions), env_kwargs, seeds, args.spike_threshold)
-    comparison = {**without_series(comparison), "env_kwargs": env_kwargs, "actions": actions}
-    Path(args.json).write_text(json.dumps(comparison, indent=2, default=to_json))
-    table = markdown_table(comparison)
-    print(table)
-    if args.table:
-        Path(args.table).write_text(table)
+    write_comparison(
+        {**comparison, "env_kwargs": env_kwargs, "actions": actions}, args.json, args.table
+    )
     return 0
 
 

@@ -55,6 +55,7 @@ __all__ = [
     "main",
     "plot_learning_curve",
     "run_episode",
+    "write_comparison",
 ]
 
 POLICIES = ("residual", "zero_residual")
@@ -374,12 +375,19 @@ def main(argv: list[str] | None = None) -> int:
             plot_learning_curve(evaluations, Path(args.plot) / "learning.png")
     if args.video:
         run_episode(env_kwargs, seeds[0], act, args.spike_threshold, video=args.video)
-    Path(args.json).write_text(json.dumps(without_series(comparison), indent=2, default=to_json))
+    write_comparison(comparison, args.json, args.table)
+    return 0
+
+
+def write_comparison(comparison: dict, json_path: str | Path, table_path=None) -> str:
+    """Write ``comparison`` (without its time series) as JSON to ``json_path`` and, when
+    ``table_path`` is given, its markdown table there; print the table and return it."""
+    Path(json_path).write_text(json.dumps(without_series(comparison), indent=2, default=to_json))
     table = markdown_table(comparison)
     print(table)
-    if args.table:
-        Path(args.table).write_text(table)
-    return 0
+    if table_path:
+        Path(table_path).write_text(table)
+    return table
 
 
 if __name__ == "__main__":
