@@ -322,6 +322,8 @@ def evaluation_row(env_kwargs: dict, seeds, act, timesteps: int) -> dict:
 def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
     from stable_baselines3.common.callbacks import BaseCallback
 
+    components = resolve_components(entry.get("action_components"))  # what the policy outputs
+
     class Throughput(BaseCallback):
         """Environment steps per second of collection and updates together (``env_steps_per_s``)
         and of collection alone (``collect_env_steps_per_s``); the time of the ``side_tasks``
@@ -406,11 +408,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
 
         def evaluate(self) -> None:
             t0 = time.perf_counter()
-            act = policy_function(
-                self.model,
-                self.model.get_vec_normalize_env(),
-                resolve_components(entry.get("action_components")),
-            )
+            act = policy_function(self.model, self.model.get_vec_normalize_env(), components)
             row = evaluation_row(env_kwargs, self.seeds, act, self.num_timesteps)
             for key, value in row.items():
                 if key != "timesteps" and value is not None:
