@@ -7,17 +7,18 @@ import json
 import numpy as np
 import pytest
 
-from training.constant import constant_policy, main, parse_action
+from training.action_map import parse_assignment
+from training.constant import constant_policy, main
 
 # no settle, 25 decisions (0.5 s): the metrics start 0.3 s in (episode.SETTLE_S)
 SHORT = ["--set", "env_kwargs.max_cycles=25", "--set", "env_kwargs.settle_time=0.0"]
 
 
 def test_an_action_names_its_agent_and_component_by_index_or_name():
-    assert parse_action("0:15=-0.5", 2) == ([0], 15, -0.5)
-    assert parse_action("1:internal_force.x=0.25", 2) == ([1], 15, 0.25)
-    assert parse_action("*:force_gain=1", 4) == ([0, 1, 2, 3], 21, 1.0)
-    assert parse_action("3:right_hand_position.x=-1", 4) == ([3], 0, -1.0)
+    assert parse_assignment("0:15=-0.5", 2) == ([0], 15, -0.5)
+    assert parse_assignment("1:internal_force.x=0.25", 2) == ([1], 15, 0.25)
+    assert parse_assignment("*:force_gain=1", 4) == ([0, 1, 2, 3], 21, 1.0)
+    assert parse_assignment("3:right_hand_position.x=-1", 4) == ([3], 0, -1.0)
 
 
 @pytest.mark.parametrize(
@@ -35,7 +36,7 @@ def test_an_action_names_its_agent_and_component_by_index_or_name():
 )
 def test_a_bad_action_says_what_was_wrong(text, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")):
-        parse_action(text, 2)
+        parse_assignment(text, 2)
 
 
 def test_the_constant_policy_returns_its_actions_whatever_it_observes():

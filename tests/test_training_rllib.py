@@ -237,6 +237,7 @@ def test_bad_input_is_explained(tmp_path, capsys):
         "ppo.use_sde=true": r"ppo keys \['use_sde'\] have no RLlib counterpart",
         "ppo.batch_size=100000": r"ppo.batch_size 100000 exceeds the rollout",
         "action_components=[force_gain]": r"action_components is supported by the sb3 backend",
+        "action_prior=['*:force_gain=1']": r"action_prior is supported by the sb3 backend",
     }
     for override, message in cases.items():
         with pytest.raises(TrainConfigError, match=message):

@@ -62,6 +62,7 @@ def test_resolved_config_holds_the_overrides(run):
     config = yaml.safe_load((run / "config.yaml").read_text())
     assert config["env_kwargs"] == {
         "max_cycles": 10,
+        "settle_time": 0.0,
         "internal_deadband": 5.0,
         "hand_rotation_bound": 0.0,
         "n_robots": 2,
@@ -96,7 +97,8 @@ def test_normalizer_lies_beside_each_model():
 def test_a_zero_initialised_residual_starts_as_the_analytic_controller(tmp_path):
     out = tmp_path / "zero"
     overrides = (*TINY, "eval_episodes=0", "ppo.learning_rate=0.0")  # no update moves the head
-    train(TrainArgs(timesteps=1, out=str(out), overrides=overrides, progress_bar=False))
+    plain = {"progress_bar": False, "subprocess": False}
+    train(TrainArgs(timesteps=1, out=str(out), overrides=overrides, **plain))
     model, _, normalizer = load_run(out / "model.zip")
     assert normalizer is not None and normalizer.obs_rms.count > 1
     assert model.policy.action_net.weight.shape == (22, 16)
@@ -109,7 +111,7 @@ def test_a_zero_initialised_residual_starts_as_the_analytic_controller(tmp_path)
     np.testing.assert_array_equal(policy["internal"], zero["internal"])
     default = tmp_path / "default_head"
     overrides = (*overrides, "zero_init_action=false")
-    train(TrainArgs(timesteps=1, out=str(default), overrides=overrides, progress_bar=False))
+    train(TrainArgs(timesteps=1, out=str(default), overrides=overrides, **plain))
     model, _, _ = load_run(default / "model.zip")
     assert torch.count_nonzero(model.policy.action_net.weight) > 0
 
@@ -150,8 +152,9 @@ def test_config_errors_say_what_is_valid(tmp_path):
         load_config(path, "carry_v1")
     assert str(error.value) == (
         f"{path}: entry 'carry_v1' has unknown keys ['n_env']; valid ones are "
-        "['action_components', 'checkpoint_every', 'env_kwargs', 'eval_episodes', 'eval_every', "
-        "'eval_seed', 'n_envs', 'normalize', 'num_envs', 'ppo', 'rllib', 'zero_init_action']"
+        "['action_components', 'action_prior', 'checkpoint_every', 'env_kwargs', "
+        "'eval_episodes', 'eval_every', 'eval_seed', 'n_envs', 'normalize', 'num_envs', 'ppo', "
+        "'rllib', 'zero_init_action']"
     )
     with pytest.raises(TrainConfigError) as error:
         load_config(path, "carry_v2")

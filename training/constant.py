@@ -34,66 +34,11 @@ from collections.abc import Callable
 import numpy as np
 
 from coop_envs.envs.config import ACTION_SIZE
-from coop_envs.sensitivity import component_names
+from training.action_map import parse_assignment
 from training.evaluate import compare_policies, write_comparison
 from training.train import DEFAULT_CONFIG, TrainConfigError, load_config
 
-__all__ = ["constant_policy", "main", "parse_action"]
-
-
-def parse_action(text: str, n_agents: int) -> tuple[list[int], int, float]:
-    """``AGENT:COMPONENT=VALUE`` → (agents, component index, value).
-
-    Raises:
-        ValueError: the text is malformed, the agent or component does not exist, or the value
-            is not a number in [−1, 1].
-    """
-    names = component_names()
-    head, sep, value_text = text.partition("=")
-    agent_text, colon, component_text = head.partition(":")
-    if not sep or not colon:
-        raise ValueError(
-            f"--action takes AGENT:COMPONENT=VALUE (e.g. 0:internal_force.x=-0.5 or "
-            f"*:force_gain=1), got {text!r}"
-        )
-    if agent_text.strip() == "*":
-        agents = list(range(n_agents))
-    else:
-        try:
-            agent = int(agent_text)
-        except ValueError:
-            raise ValueError(f"--action {text!r}: the agent must be an index or *") from None
-        if not 0 <= agent < n_agents:
-            raise ValueError(
-                f"--action {text!r}: agent {agent} does not exist; there are {n_agents} "
-                f"(0–{n_agents - 1})"
-            )
-        agents = [agent]
-    component_text = component_text.strip()
-    if component_text in names:
-        component = names.index(component_text)
-    else:
-        try:
-            component = int(component_text)
-        except ValueError:
-            raise ValueError(
-                f"--action {text!r}: unknown component {component_text!r}; give its index "
-                f"0–{ACTION_SIZE - 1} or one of {names}"
-            ) from None
-        if not 0 <= component < ACTION_SIZE:
-            raise ValueError(
-                f"--action {text!r}: component {component} is not in 0–{ACTION_SIZE - 1}"
-            )
-    try:
-        value = float(value_text)
-    except ValueError:
-        raise ValueError(f"--action {text!r}: the value must be a number") from None
-    if not -1.0 <= value <= 1.0:
-        raise ValueError(
-            f"--action {text!r}: the value is a unit action and must lie in [-1, 1], got "
-            f"{value} (the environment's *_bound keyword arguments set the physical scale)"
-        )
-    return agents, component, value
+__all__ = ["constant_policy", "main"]
 
 
 def constant_policy(actions: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
@@ -139,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     actions = np.zeros((args.robots, ACTION_SIZE))
     for text in args.action:
         try:
-            agents, component, value = parse_action(text, args.robots)
+            agents, component, value = parse_assignment(text, args.robots)
         except ValueError as error:
             parser.error(str(error))
         actions[agents, component] = value

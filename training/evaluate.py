@@ -44,7 +44,7 @@ from baselines.evaluate import markdown_table, summary_row, to_json
 from baselines.video import write_video
 from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
-from training.action_subset import expand_actions, resolve_components
+from training.action_map import expand_actions, resolve_components, resolve_prior
 from training.paths import normalizer_path
 
 __all__ = [
@@ -185,7 +185,9 @@ def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], d
     if path.is_file():
         model, config, normalizer = load_run(path)
         components = resolve_components(config.get("action_components"))
-        return policy_function(model, normalizer, components), config
+        n_agents = int(config["env_kwargs"].get("n_robots", 2))
+        prior = resolve_prior(config.get("action_prior"), n_agents)
+        return policy_function(model, normalizer, components, prior), config
     if not path.is_dir():
         raise FileNotFoundError(
             f"no model at {path}; pass a run directory of python -m training.train, its "
@@ -208,19 +210,25 @@ def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], d
 
 
 def policy_function(
-    model, normalizer=None, components: tuple[int, ...] | None = None
+    model,
+    normalizer=None,
+    components: tuple[int, ...] | None = None,
+    prior: np.ndarray | None = None,
 ) -> Callable[[np.ndarray], np.ndarray]:
     """A deterministic (n_agents, obs) → (n_agents, 22) function of an SB3 model;
     ``normalizer`` (a ``VecNormalize``) normalises the observations as in training;
     ``components``: the action components the model outputs (the run's
-    ``action_components``, :mod:`training.action_subset`), the others zero; None: all 22."""
+    ``action_components``), the others zero; None: all 22; ``prior``: the (n_agents, 22)
+    residual added to the model's (the run's ``action_prior``), :mod:`training.action_map`."""
 
     def act(obs: np.ndarray) -> np.ndarray:
         if normalizer is not None:
             obs = normalizer.normalize_obs(obs)
         actions, _ = model.predict(obs, deterministic=True)
         actions = np.clip(actions, -1.0, 1.0)
-        return actions if components is None else expand_actions(actions, components)
+        if components is None and prior is None:
+            return actions
+        return expand_actions(actions, components, prior)
 
     return act
 

@@ -66,7 +66,7 @@ import yaml
 from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.config import EnvConfigError
 from coop_envs.sensitivity import component_names
-from training.action_subset import resolve_components
+from training.action_map import resolve_components, resolve_prior
 from training.checkpoints import (
     CheckpointError,
     latest_checkpoint,
@@ -93,6 +93,7 @@ DEFAULT_CONFIG = Path(__file__).parent / "hyperparams" / "ppo.yaml"
 ENV_IDS = ("carry_v1",)
 _SECTIONS = {
     "action_components",
+    "action_prior",
     "n_envs",
     "num_envs",
     "checkpoint_every",
@@ -248,6 +249,10 @@ def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
     if components is not None:  # recorded by name in config.yaml
         names = component_names()
         entry["action_components"] = [names[k] for k in components]
+    try:
+        resolve_prior(entry.setdefault("action_prior", None), None)  # agents checked in train
+    except ValueError as error:
+        raise TrainConfigError(f"{path}: {error}") from None
     normalize = entry.setdefault("normalize", {})
     if not isinstance(normalize, dict) or set(normalize) - _NORMALIZE_KEYS:
         raise TrainConfigError(
@@ -323,6 +328,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
     from stable_baselines3.common.callbacks import BaseCallback
 
     components = resolve_components(entry.get("action_components"))  # what the policy outputs
+    prior = resolve_prior(entry.get("action_prior"), n_agents)  # what is added to it
 
     class Throughput(BaseCallback):
         """Environment steps per second of collection and updates together (``env_steps_per_s``)
@@ -408,7 +414,7 @@ def _callbacks(out: Path, entry: dict, env_kwargs: dict, n_agents: int):
 
         def evaluate(self) -> None:
             t0 = time.perf_counter()
-            act = policy_function(self.model, self.model.get_vec_normalize_env(), components)
+            act = policy_function(self.model, self.model.get_vec_normalize_env(), components, prior)
             row = evaluation_row(env_kwargs, self.seeds, act, self.num_timesteps)
             for key, value in row.items():
                 if key != "timesteps" and value is not None:
@@ -458,7 +464,7 @@ def train(args: TrainArgs) -> dict:
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from training.vec_env import ActionSubsetVecEnv, carry_vec_env
+    from training.vec_env import ActionMapVecEnv, carry_vec_env
 
     out = Path(args.out)
     if args.resume:
@@ -467,7 +473,9 @@ def train(args: TrainArgs) -> dict:
         n_envs = int(saved["n_envs"])
         num_envs = int(saved.get("num_envs", 1))
         env_kwargs = dict(saved["env_kwargs"])
-        entry["action_components"] = saved.get("action_components")  # absent before it existed
+        # absent from runs older than these keys
+        entry["action_components"] = saved.get("action_components")
+        entry["action_prior"] = saved.get("action_prior")
         normalized = bool(entry["normalize"]["obs"] or entry["normalize"]["reward"])
         checkpoint_path = latest_checkpoint(out / "checkpoints", normalized)
         if checkpoint_path is None:
@@ -482,6 +490,10 @@ def train(args: TrainArgs) -> dict:
         num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
         env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
     _check_env_kwargs(env_kwargs)  # before any subprocess starts
+    try:
+        prior = resolve_prior(entry["action_prior"], int(env_kwargs.get("n_robots", 2)))
+    except ValueError as error:
+        raise TrainConfigError(str(error)) from None
     device = _device(args.device)
     ppo = _ppo_kwargs(entry["ppo"])
     out.mkdir(parents=True, exist_ok=True)
@@ -498,8 +510,8 @@ def train(args: TrainArgs) -> dict:
         (out / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
     venv = VecMonitor(carry_vec_env(env_kwargs, n_envs, num_envs, subprocess=args.subprocess))
     components = resolve_components(entry["action_components"])
-    if components is not None:
-        venv = ActionSubsetVecEnv(venv, components)
+    if components is not None or prior is not None:
+        venv = ActionMapVecEnv(venv, components, prior)
     norm = entry["normalize"]
     if args.resume:
         try:
@@ -614,6 +626,7 @@ def _resolved_config(
             "normalize": entry["normalize"],
             "zero_init_action": bool(entry["zero_init_action"]),
             "action_components": entry.get("action_components"),
+            "action_prior": entry.get("action_prior"),
             "ppo": entry["ppo"],
         }
     )
@@ -667,6 +680,11 @@ def _train_rllib(args: TrainArgs) -> dict:
             raise TrainConfigError(
                 "action_components is supported by the sb3 backend only; set it to null (all "
                 "22 components) for --backend rllib"
+            )
+        if entry["action_prior"]:
+            raise TrainConfigError(
+                "action_prior is supported by the sb3 backend only; set it to null for "
+                "--backend rllib"
             )
         num_envs = args.num_envs if args.num_envs is not None else int(entry["num_envs"])
         env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}

@@ -21,8 +21,8 @@ does not give:
 The agents of a team must end their episode together (as ``carry_v1``'s do): an agent that
 leaves alone raises :class:`AgentSetError`, since SB3 slots cannot be left empty.
 
-:class:`ActionSubsetVecEnv` lets the policy act on a subset of the 22 action components
-(:mod:`training.action_subset`).
+:class:`ActionMapVecEnv` maps the policy's output to the environment's action: a subset of
+the 22 components, plus a fixed prior residual per agent (:mod:`training.action_map`).
 """
 
 from __future__ import annotations
@@ -41,10 +41,10 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from coop_envs.envs.batch import CarryBatch, unit_actions
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.observations import observation_bounds
-from training.action_subset import expand_actions
+from training.action_map import expand_actions
 
 __all__ = [
-    "ActionSubsetVecEnv",
+    "ActionMapVecEnv",
     "AgentSetError",
     "AgentSlots",
     "ParallelEnvVecEnv",
@@ -444,24 +444,37 @@ def carry_vec_env(
     return SlotsVecEnv([slots_fn] * n_processes, subprocess=subprocess)
 
 
-class ActionSubsetVecEnv(VecEnvWrapper):
-    """An SB3 vectorised carrying environment whose agents act on ``components`` only."""
+class ActionMapVecEnv(VecEnvWrapper):
+    """An SB3 vectorised carrying environment whose policy outputs ``components`` only (None:
+    all 22) and whose agents get ``prior`` ((n_agents, 22) unit actions, or None) added:
+    :func:`training.action_map.expand_actions`, slot ``j·n + i`` being team j's agent i."""
 
-    def __init__(self, venv, components: tuple[int, ...]) -> None:
+    def __init__(
+        self, venv, components: tuple[int, ...] | None, prior: np.ndarray | None = None
+    ) -> None:
         if venv.action_space.shape != (ACTION_SIZE,):
             raise ValueError(
-                f"ActionSubsetVecEnv wraps an environment with {ACTION_SIZE} action components, "
+                f"ActionMapVecEnv wraps an environment with {ACTION_SIZE} action components, "
                 f"got action space {venv.action_space}"
             )
-        self.components = tuple(components)
-        space = spaces.Box(-1.0, 1.0, (len(self.components),), dtype=venv.action_space.dtype)
+        if prior is not None and (
+            prior.ndim != 2 or prior.shape[1] != ACTION_SIZE or venv.num_envs % prior.shape[0]
+        ):
+            raise ValueError(
+                f"the prior must be (n_agents, {ACTION_SIZE}) with n_agents dividing the "
+                f"{venv.num_envs} slots, got {prior.shape}"
+            )
+        self.components = None if components is None else tuple(components)
+        self.prior = None if prior is None else np.array(prior, dtype=np.float64)
+        width = ACTION_SIZE if self.components is None else len(self.components)
+        space = spaces.Box(-1.0, 1.0, (width,), dtype=venv.action_space.dtype)
         super().__init__(venv, action_space=space)
 
     def reset(self):
         return self.venv.reset()
 
     def step_async(self, actions: np.ndarray) -> None:
-        self.venv.step_async(expand_actions(actions, self.components))
+        self.venv.step_async(expand_actions(actions, self.components, self.prior))
 
     def step_wait(self):
         return self.venv.step_wait()
