@@ -39,7 +39,7 @@ def test_spaces_and_metadata():
 def test_determinism_over_200_steps():
     runs = []
     for _ in range(2):
-        env = CarryParallelEnv(decision_period=0.005, max_cycles=60)
+        env = CarryParallelEnv(decision_period=0.005, max_cycles=60, settle_time=0.05)
         rng = np.random.default_rng(1)
         obs, _ = env.reset(seed=11)
         trace = [np.concatenate(list(obs.values()))]

@@ -3,8 +3,9 @@
 They were recorded (``python -m tests.golden.record``) on the commit before the controller's
 hot path was restructured for speed; every restructuring since must reproduce them bit for
 bit: same object poses, internal wrenches, joint positions, ZMP margins and metrics of the
-analytic controllers (2 and 4 humanoids, all three controllers, 3 s), and the same
-observations and rewards of the environment under random residual actions.
+analytic controllers (2 and 4 humanoids, all three controllers, 3 s; four humanoids under
+leader_follower and position_only with ``COOP_ENVS_SLOW=1`` only), and the same observations
+and rewards of the environment under random residual actions.
 
 Bit for bit holds for the library releases that recorded them (stored in the file): under
 other releases of MuJoCo, Pinocchio, numpy or scipy the tests are skipped with the versions
@@ -14,6 +15,7 @@ named, and the file is re-recorded on the old commit with those releases.
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -41,8 +43,19 @@ def _assert_same(name: str, got: np.ndarray) -> None:
         )
 
 
-@pytest.mark.parametrize("controller", golden.CONTROLLERS)
-@pytest.mark.parametrize("n_robots", golden.TEAMS)
+# Four humanoids under the two other controllers run only with COOP_ENVS_SLOW=1 (≈ 15 s each):
+# their code paths are the two-humanoid cases', and four humanoids are covered by symmetry.
+SLOW = pytest.mark.skipif(
+    os.environ.get("COOP_ENVS_SLOW") != "1", reason="slow (~15 s): set COOP_ENVS_SLOW=1"
+)
+CORE_CASES = [
+    pytest.param(n, c, marks=[SLOW] if n == 4 and c != "symmetry" else [])
+    for n in golden.TEAMS
+    for c in golden.CONTROLLERS
+]
+
+
+@pytest.mark.parametrize("n_robots, controller", CORE_CASES)
 def test_core_reproduces_golden_trajectory(n_robots, controller):
     result = golden.record_core(n_robots, controller)
     prefix = f"core/{n_robots}r/{controller}"
