@@ -10,6 +10,9 @@
 # normalize: SB3 VecNormalize of observations and returns (statistics saved beside the model).
 # zero_init_action: the action head starts at zero, so the policy starts as the analytic
 #   controller exactly (python -m training.train's docstring says why).
+# action_components (default null: all 22): the components the policy outputs, the others zero;
+#   action_prior (default null): AGENT:COMPONENT=VALUE residuals added to the policy's output,
+#   e.g. ['0:internal_force.x=-0.3', '1:internal_force.x=0.3'] (training/action_map.py; SB3 only).
 # rllib: what only the RLlib backend has (--backend rllib; training/rllib_backend.py has the
 #   table of how the sections above map to RLlib). The RLlib backend reads ppo (not target_kl),
 #   num_envs (copies per env runner), normalize.obs/clip_obs (not normalize.reward: RLlib has no
