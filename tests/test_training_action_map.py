@@ -3,14 +3,24 @@ residual): parsing, the SB3 adapter, a run that trains, evaluates and resumes on
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import yaml
 
 from tests.tiny_training import TINY
 from training.action_map import expand_actions, resolve_components, resolve_prior
+from training.constant import constant_policy
 from training.evaluate import load_policy
-from training.train import TrainArgs, TrainConfigError, load_config, resume_args, train
+from training.train import (
+    TrainArgs,
+    TrainConfigError,
+    evaluation_row,
+    load_config,
+    resume_args,
+    train,
+)
 from training.vec_env import ActionMapVecEnv, carry_vec_env
 
 SUBSET = "action_components=[internal_force.x, 21, internal_force.y]"
@@ -84,6 +94,8 @@ def test_the_prior_is_added_per_agent_of_each_team_and_the_sum_clipped():
     every = np.full((2, 22), 0.25)
     np.testing.assert_array_equal(expand_actions(every, None, prior)[:, 15], [-0.25, 0.75])
     assert expand_actions(every, None) is every  # no prior, all components: as sent
+    rounded = expand_actions(np.zeros((2, 1), np.float32), (15,), np.full((2, 22), 0.3))
+    assert rounded.dtype == np.float64 and rounded[0, 15] == 0.3  # the prior is not rounded
     with pytest.raises(ValueError, match="3 action rows are not whole teams of the prior's 2"):
         expand_actions(np.zeros((3, 1)), (15,), prior)
     with pytest.raises(ValueError, match=r"expected \(n, 22\) actions for all components"):
@@ -106,6 +118,12 @@ def test_the_adapter_sends_the_full_action_to_the_environment():
         np.testing.assert_array_equal(sent[0][:, [15, 21]], [[0.5, 1.0], [-0.5, -1.0]])
         with pytest.raises(ValueError, match="wraps an environment with 22 action components"):
             ActionMapVecEnv(venv, (0,))
+        prior = np.zeros((2, 22))
+        prior[:, 17] = [0.25, -0.25]
+        with_prior = ActionMapVecEnv(base, (15, 21), prior)
+        with_prior.step(np.array([[0.5, 1.0], [-0.5, -1.0]]))
+        np.testing.assert_array_equal(sent[1][:, 17], [0.25, -0.25])  # outside the subset
+        np.testing.assert_array_equal(sent[1][:, [15, 21]], [[0.5, 1.0], [-0.5, -1.0]])
         with pytest.raises(ValueError, match=r"the prior must be \(n_agents, 22\)"):
             ActionMapVecEnv(base, None, np.zeros((3, 22)))
     finally:
@@ -130,6 +148,12 @@ def test_a_run_on_a_subset_with_a_prior_trains_evaluates_and_resumes(tmp_path):
     assert actions.shape == (2, 22)
     assert config["action_prior"] == ["0:internal_force.z=0.25", "1:internal_force.z=-0.25"]
     np.testing.assert_array_equal(actions[:, 17], [0.25, -0.25])  # the prior, as trained
+    # the step-0 evaluation of the zero-initialised policy is the prior alone
+    first = json.loads((out / "evaluations.json").read_text())[0]
+    prior = resolve_prior(config["action_prior"], 2)
+    seeds = [config["eval_seed"] + k for k in range(config["eval_episodes"])]
+    alone = evaluation_row(config["env_kwargs"], seeds, constant_policy(prior), 0)
+    assert first == alone
     assert np.count_nonzero(np.delete(actions, [15, 16, 17, 21], axis=1)) == 0
     summary = train(resume_args(out, timesteps=128, subprocess=False, progress_bar=False))
     assert summary["resumed_from"] is not None and summary["agent_steps"] >= 128

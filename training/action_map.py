@@ -171,10 +171,12 @@ def expand_actions(
     if actions.ndim != 2 or actions.shape[1] != width:
         which = "all components" if components is None else f"components {list(components)}"
         raise ValueError(f"expected (n, {width}) actions for {which}, got {actions.shape}")
+    # with a prior, in its precision (a float32 policy output must not round the prior)
+    dtype = actions.dtype if prior is None else np.result_type(actions.dtype, prior.dtype)
     if components is None:
-        full = actions.copy() if prior is not None else actions
+        full = actions if prior is None else actions.astype(dtype)
     else:
-        full = np.zeros((actions.shape[0], ACTION_SIZE), dtype=actions.dtype)
+        full = np.zeros((actions.shape[0], ACTION_SIZE), dtype=dtype)
         full[:, components] = actions
     if prior is None:
         return full
@@ -183,5 +185,5 @@ def expand_actions(
         raise ValueError(
             f"{actions.shape[0]} action rows are not whole teams of the prior's {m} agents"
         )
-    full += np.tile(prior, (actions.shape[0] // m, 1)).astype(full.dtype)
+    full += np.tile(prior, (actions.shape[0] // m, 1))
     return np.clip(full, -1.0, 1.0, out=full)

@@ -185,7 +185,7 @@ def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], d
     if path.is_file():
         model, config, normalizer = load_run(path)
         components = resolve_components(config.get("action_components"))
-        n_agents = int(config["env_kwargs"].get("n_robots", 2))
+        n_agents = int((config.get("env_kwargs") or {}).get("n_robots", 2))
         prior = resolve_prior(config.get("action_prior"), n_agents)
         return policy_function(model, normalizer, components, prior), config
     if not path.is_dir():
@@ -363,7 +363,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--episodes must be ≥ 1, got {args.episodes}")
     try:
         act, config = load_policy(args.model)
-    except FileNotFoundError as error:
+    except (FileNotFoundError, ValueError) as error:  # ValueError: a bad config.yaml entry
         parser.error(str(error))
     env_kwargs = dict(config["env_kwargs"])
     if args.max_cycles is not None:

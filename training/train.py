@@ -493,7 +493,7 @@ def train(args: TrainArgs) -> dict:
     try:
         prior = resolve_prior(entry["action_prior"], int(env_kwargs.get("n_robots", 2)))
     except ValueError as error:
-        raise TrainConfigError(str(error)) from None
+        raise TrainConfigError(f"{error} (the agents are the --robots humanoids)") from None
     device = _device(args.device)
     ppo = _ppo_kwargs(entry["ppo"])
     out.mkdir(parents=True, exist_ok=True)

@@ -457,6 +457,7 @@ class ActionMapVecEnv(VecEnvWrapper):
                 f"ActionMapVecEnv wraps an environment with {ACTION_SIZE} action components, "
                 f"got action space {venv.action_space}"
             )
+        prior = None if prior is None else np.array(prior, dtype=np.float64)
         if prior is not None and (
             prior.ndim != 2 or prior.shape[1] != ACTION_SIZE or venv.num_envs % prior.shape[0]
         ):
@@ -465,7 +466,7 @@ class ActionMapVecEnv(VecEnvWrapper):
                 f"{venv.num_envs} slots, got {prior.shape}"
             )
         self.components = None if components is None else tuple(components)
-        self.prior = None if prior is None else np.array(prior, dtype=np.float64)
+        self.prior = prior
         width = ACTION_SIZE if self.components is None else len(self.components)
         space = spaces.Box(-1.0, 1.0, (width,), dtype=venv.action_space.dtype)
         super().__init__(venv, action_space=space)
