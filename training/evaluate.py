@@ -243,8 +243,9 @@ def compare_policies(
 ) -> dict:
     """The policy and the zero residual on the same seeds: per-run results and a summary.
 
-    ``model`` is an SB3 model (with its ``normalizer``) or a policy function of
-    :func:`load_policy`."""
+    ``model`` is an SB3 model that outputs all 22 components (with its ``normalizer``) or a
+    policy function, e.g. :func:`load_policy`'s, which applies a run's ``action_components``
+    and ``action_prior``."""
     seeds = list(seeds)
     act = policy_function(model, normalizer) if hasattr(model, "predict") else model
     runs = {name: [] for name in POLICIES}
