@@ -136,10 +136,13 @@ def parse_assignment(
     return agents, component, value
 
 
-def resolve_prior(spec: Sequence[str] | None, n_agents: int | None) -> np.ndarray | None:
-    """The (n_agents, 22) prior residual of ``action_prior`` (a list of
-    ``AGENT:COMPONENT=VALUE``; later entries overwrite earlier ones); None for None or an empty
-    list. With ``n_agents`` None the entries are only checked.
+def resolve_prior(
+    spec: Sequence[str] | None, n_agents: int | None, context: str = "action_prior"
+) -> np.ndarray | None:
+    """The (n_agents, 22) residual of ``spec``, a list of ``AGENT:COMPONENT=VALUE`` (the YAML's
+    ``action_prior``, or ``training.constant``'s ``--action`` with ``context="--action"``;
+    later entries overwrite earlier ones); None for None or an empty list. With ``n_agents``
+    None the entries are only checked.
 
     Raises:
         ValueError: not a list, or an entry :func:`parse_assignment` refuses.
@@ -148,9 +151,9 @@ def resolve_prior(spec: Sequence[str] | None, n_agents: int | None) -> np.ndarra
         return None
     if isinstance(spec, (str, bytes)) or not isinstance(spec, Sequence):
         raise ValueError(
-            f"action_prior must be a list of AGENT:COMPONENT=VALUE strings (or null), got {spec!r}"
+            f"{context} must be a list of AGENT:COMPONENT=VALUE strings (or null), got {spec!r}"
         )
-    parsed = [parse_assignment(text, n_agents, "action_prior") for text in spec]
+    parsed = [parse_assignment(text, n_agents, context) for text in spec]
     if n_agents is None or not parsed:
         return None
     prior = np.zeros((n_agents, ACTION_SIZE))

@@ -34,7 +34,7 @@ from collections.abc import Callable
 import numpy as np
 
 from coop_envs.envs.config import ACTION_SIZE
-from training.action_map import parse_assignment
+from training.action_map import resolve_prior
 from training.evaluate import compare_policies, write_comparison
 from training.train import DEFAULT_CONFIG, TrainConfigError, load_config
 
@@ -81,13 +81,10 @@ def main(argv: list[str] | None = None) -> int:
     except TrainConfigError as error:
         parser.error(str(error))
     env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}
-    actions = np.zeros((args.robots, ACTION_SIZE))
-    for text in args.action:
-        try:
-            agents, component, value = parse_assignment(text, args.robots)
-        except ValueError as error:
-            parser.error(str(error))
-        actions[agents, component] = value
+    try:
+        actions = resolve_prior(args.action, args.robots, "--action")
+    except ValueError as error:
+        parser.error(str(error))
     seeds = range(args.seed, args.seed + args.episodes)
     comparison = compare_policies(constant_policy(actions), env_kwargs, seeds, args.spike_threshold)
     write_comparison(

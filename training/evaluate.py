@@ -225,10 +225,7 @@ def policy_function(
         if normalizer is not None:
             obs = normalizer.normalize_obs(obs)
         actions, _ = model.predict(obs, deterministic=True)
-        actions = np.clip(actions, -1.0, 1.0)
-        if components is None and prior is None:
-            return actions
-        return expand_actions(actions, components, prior)
+        return expand_actions(np.clip(actions, -1.0, 1.0), components, prior)
 
     return act
 
