@@ -7,9 +7,10 @@ analytic controllers (2 and 4 humanoids, all three controllers, 3 s; four humano
 leader_follower and position_only with ``COOP_ENVS_SLOW=1`` only), and the same observations
 and rewards of the environment under random residual actions.
 
-Bit for bit holds for the library releases that recorded them (stored in the file): under
-other releases of MuJoCo, Pinocchio, numpy or scipy the tests are skipped with the versions
-named, and the file is re-recorded on the old commit with those releases.
+Bit for bit holds for the library releases and the CPU that recorded them (stored in the
+file): under other releases of MuJoCo, Pinocchio, numpy or scipy, or on another CPU, the tests
+are skipped with the versions named, and the file is re-recorded on the old commit with those
+releases, on that machine.
 """
 
 from __future__ import annotations

@@ -16,14 +16,18 @@ be checked against them. What it records (:func:`record`):
 * ``env/{n}r``: ``CarryParallelEnv`` (symmetry type) reset with seed 3 and stepped with seeded
   uniform random actions in [-1, 1] for ``ENV_STEPS`` decisions: every agent's observation and
   reward at each step;
-* ``versions``: the numerical libraries that computed them (:func:`library_versions`); other
-  releases of MuJoCo, Pinocchio, numpy or scipy compute other round-off, so the test compares
+* ``versions``: the numerical libraries that computed them and the CPU they ran on
+  (:func:`library_versions`); other releases of MuJoCo, Pinocchio, numpy or scipy compute
+  other round-off, and so does another CPU under the same releases (their SIMD and BLAS
+  kernels are chosen at run time: a recording from another machine, under the same releases,
+  differed by 6e-14 in the first object pose on an AMD EPYC with AVX2), so the test compares
   only under the same ones.
 """
 
 from __future__ import annotations
 
 import json
+import platform
 import sys
 from pathlib import Path
 
@@ -85,13 +89,35 @@ def record_env(n_robots: int) -> dict[str, np.ndarray]:
     return {"observations": np.stack(obs), "rewards": np.array(rewards)}
 
 
+def cpu_identity() -> str:
+    """The machine, the CPU model (Linux: ``/proc/cpuinfo``) and numpy's SIMD features found
+    at run time: what picks the SIMD and BLAS kernels under the same library releases."""
+    model = platform.processor()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as cpuinfo:
+            for line in cpuinfo:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:  # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as features
+    simd = ",".join(sorted(name for name, present in features.items() if present))
+    return f"{platform.machine()} | {model} | {simd}"
+
+
 def library_versions() -> dict[str, str]:
-    """The versions of the libraries whose arithmetic the trajectories depend on."""
+    """The versions of the libraries whose arithmetic the trajectories depend on, and the CPU
+    (:func:`cpu_identity`)."""
     return {
         "mujoco": mujoco.__version__,
         "numpy": np.__version__,
         "pin": pinocchio.__version__,
         "scipy": scipy.__version__,
+        "cpu": cpu_identity(),
     }
 
 
