@@ -5,13 +5,15 @@
     python -m baselines.evaluate --robots {2,4} \
         --controller {symmetry,leader_follower,position_only} --speed 0.1 --duration 20 \
         [--path straight | --path arc --radius R | --path waypoints --waypoints "x,y,ψ;…"] \
-        --seed S --json PATH [--plot DIR] [--video PATH]
+        [--start-ramp T] --seed S --json PATH [--plot DIR] [--video PATH]
     python -m baselines.evaluate --compare --robots 2 --seeds 0 1 2 --duration 20 --json PATH
         [--path …] [--table PATH]
 
 The object's reference path (:mod:`coop_envs.cooperation.path`): straight along +x (default),
 an arc of radius R [m] (positive turns left), or waypoints ``x,y,ψ`` [m, m, rad] in the initial
-object frame joined smoothly; the JSON records it under ``path``.
+object frame joined smoothly; the JSON records it under ``path``. ``--start-ramp T`` raises
+the reference's speed smoothly over T seconds instead of a step (docs/design.md, "The path's
+start").
 
 The scene is ``SceneConfig(n_robots=N)``: HRP-2-class humanoids facing each other across a box
 (two pairs side by side for four), welded at the grasp frames (firm grasp, §6.1), physics dt
@@ -90,6 +92,7 @@ def run_carry(
     path: str = "straight",
     radius: float = 3.0,
     waypoints: tuple | str = (),
+    start_ramp: float = 0.0,
 ) -> dict:
     """Run one carrying episode and return its metrics (and, with ``record``, time series).
 
@@ -110,6 +113,7 @@ def run_carry(
         path=path,
         path_radius=radius,
         waypoints=waypoints,
+        start_ramp=start_ramp,
         push_force=push_force,
         carry_config=config,
     )
@@ -303,6 +307,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--waypoints", default="", help='"x,y,ψ;…" in the initial object frame [m, m, rad]'
     )
+    parser.add_argument(
+        "--start-ramp",
+        type=float,
+        default=0.0,
+        help="the reference's speed rises over this time [s]; 0: a step",
+    )
     parser.add_argument("--duration", type=float, default=20.0, help="simulated time [s]")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds of --compare")
@@ -321,9 +331,10 @@ def main(argv: list[str] | None = None) -> int:
         "path": args.path,
         "radius": args.radius,
         "waypoints": args.waypoints,
+        "start_ramp": args.start_ramp,
     }
     try:
-        make_path(args.path, args.speed, 0.0, args.radius, args.waypoints)
+        make_path(args.path, args.speed, 0.0, args.radius, args.waypoints, args.start_ramp)
     except PathError as error:
         parser.error(str(error))
     if args.compare:

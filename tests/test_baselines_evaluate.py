@@ -65,6 +65,7 @@ def test_the_team_turns_along_an_arc_and_the_json_records_the_path(tmp_path):
         "radius_m": 1.0,
         "speed_m_s": 0.1,
         "start_time_s": 2.0,
+        "start_ramp_s": 0.0,
     }
     assert not result["fell"], result["robots_metrics"]
     heading = 0.1 * (8.0 - 2.0) / 1.0  # 0.6 rad at the end

@@ -26,7 +26,12 @@ def test_straight_path_holds_still_then_moves_at_speed():
     np.testing.assert_array_equal(path.pose(1.0), [0, 0, 0])
     np.testing.assert_allclose(path.pose(4.0), [0.2, 0, 0])
     np.testing.assert_array_equal(path.velocity(3.0), [0.1, 0, 0])
-    assert path.describe() == {"kind": "straight", "speed_m_s": 0.1, "start_time_s": 2.0}
+    assert path.describe() == {
+        "kind": "straight",
+        "speed_m_s": 0.1,
+        "start_time_s": 2.0,
+        "start_ramp_s": 0.0,
+    }
 
 
 @pytest.mark.parametrize("radius", [3.0, -2.0])
@@ -69,3 +74,50 @@ def test_bad_paths_say_what_is_valid():
         parse_waypoints("1,0,0;2,x,0")
     with pytest.raises(PathError, match="at least 1 mm apart"):
         WaypointPath(waypoints=((0.0, 0.0, 0.0),))
+    with pytest.raises(
+        PathError, match=r"start_ramp must be a finite number of seconds in \[0, 10\]"
+    ):
+        StraightPath(start_ramp=-0.5)
+
+
+def test_a_zero_start_ramp_is_the_speed_step():
+    step, zero = (
+        StraightPath(speed=-0.1, start_time=2.0),
+        StraightPath(speed=-0.1, start_time=2.0, start_ramp=0.0),
+    )
+    for t in (0.0, 2.0, 2.0 + 1e-9, 3.7, 12.0):
+        assert zero.travel(t) == -0.1 * max(0.0, t - 2.0)
+        assert zero.speed_at(t) == (-0.1 if t >= 2.0 else 0.0)
+        np.testing.assert_array_equal(zero.pose(t), step.pose(t))
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        StraightPath(speed=0.1, start_time=2.0, start_ramp=1.0),
+        ArcPath(speed=0.2, start_time=1.0, radius=-2.0, start_ramp=0.5),
+        WaypointPath(speed=0.1, start_time=0.5, waypoints=((1.0, 0.5, 0.7),), start_ramp=2.0),
+    ],
+)
+def test_the_start_ramp_is_smooth_and_reaches_the_speed(path):
+    v, t0, ramp = path.speed, path.start_time, path.start_ramp
+    # speed and acceleration continuous: 0 before, a smoothstep, v after; |a| ≤ 1.5 v / T
+    assert path.speed_at(t0) == 0.0
+    assert path.speed_at(t0 + 0.5 * ramp) == pytest.approx(0.5 * v, rel=1e-12)
+    assert path.speed_at(t0 + ramp) == v
+    times = np.linspace(t0 - 0.2, t0 + ramp + 0.2, 401)
+    speeds = np.array([path.speed_at(t) for t in times])
+    acceleration = np.diff(speeds) / np.diff(times)
+    assert np.abs(acceleration).max() <= 1.5 * abs(v) / ramp * (1 + 1e-3)
+    assert np.abs(np.diff(acceleration)).max() < 0.05 * 1.5 * abs(v) / ramp  # no jump
+    # the arc length integrates the speed; the ramp costs v·T/2 of travel
+    for t in (t0 + 0.3 * ramp, t0 + ramp, t0 + ramp + 1.0):
+        h = 1e-6
+        fd = (path.travel(t + h) - path.travel(t - h)) / (2 * h)
+        assert fd == pytest.approx(path.speed_at(t), rel=1e-6, abs=1e-12)
+    assert path.travel(t0 + ramp) == pytest.approx(0.5 * v * ramp, rel=1e-12)
+    assert path.travel(t0 + ramp + 1.0) == pytest.approx(v * (1.0 + 0.5 * ramp), rel=1e-12)
+    # the pose's time derivative is the velocity, through the ramp too
+    for t in np.linspace(t0 + 0.05 * ramp, t0 + ramp + 0.5, 9):
+        np.testing.assert_allclose(path.velocity(t), _finite_difference(path, t, 1e-5), atol=1e-5)
+    assert path.describe()["start_ramp_s"] == ramp

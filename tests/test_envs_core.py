@@ -166,3 +166,32 @@ def test_every_periodic_law_runs_at_the_control_period():
 def test_a_shared_humanoid_model_must_be_the_configured_robot():
     with pytest.raises(EnvConfigError, match="configuration's robot is 'hrp2_like'"):
         CarryCore(EnvConfig(), humanoid=HumanoidModel("hoap2_like"))
+
+
+def _start_window_force_error(start_ramp):
+    """The team's largest internal-force error [N] over the 0.2 s before the reference starts
+    moving (start_time 2 s) and over the 50 ms after."""
+    config = EnvConfig(decision_period=0.005, max_cycles=500, settle_time=0, start_ramp=start_ramp)
+    core = CarryCore(config)
+    core.reset(np.random.default_rng(0))
+    desired = core.internal_desired.reshape(-1, 6)[:, :3]
+    before, after = 0.0, 0.0
+    while True:
+        core.control_step()
+        t = core.record.time
+        error = np.linalg.norm(core.record.internal.reshape(-1, 6)[:, :3] - desired, axis=1).max()
+        if 1.8 <= t < 2.0:
+            before = max(before, error)
+        elif 2.0 <= t < 2.05:
+            after = max(after, error)
+        elif t >= 2.05:
+            return before, after
+
+
+def test_a_smooth_start_removes_the_internal_force_transient_of_the_speed_step():
+    # docs/design.md, "The path's start": the speed step jolts every hand reference at once
+    # (measured: 8.7 N before, 18.8 N after; with the 1 s ramp 0.19 N and 0.27 N)
+    before, step = _start_window_force_error(0.0)
+    _, ramp = _start_window_force_error(1.0)
+    assert step > 15.0 and step > 1.5 * before
+    assert ramp < 0.1 * step

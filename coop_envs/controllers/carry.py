@@ -120,6 +120,10 @@ class CarryConfig:
         speed: object reference speed along its path [m/s].
         start_time: the reference starts moving this long after the first period [s]; the
             default lets the gaits start (their first step waits for the preview horizon).
+        start_ramp: the reference's speed rises from 0 to ``speed`` over this time [s] after
+            ``start_time`` (a smoothstep, :mod:`coop_envs.cooperation.path`); 0 (default):
+            a speed step, which gives the one-period internal-force transient at
+            ``start_time`` measured in docs/design.md, "The path's start".
         path: the object's reference path, one of
             :data:`~coop_envs.cooperation.path.PATH_KINDS`: ``"straight"`` (along +x),
             ``"arc"`` (of ``radius`` [m], positive turns left) or ``"waypoints"`` (``waypoints``:
@@ -170,6 +174,7 @@ class CarryConfig:
     controller: str = "symmetry"
     speed: float = 0.1
     start_time: float = 2.0
+    start_ramp: float = 0.0
     path: str = "straight"
     radius: float = 3.0
     waypoints: tuple = ()
@@ -239,7 +244,9 @@ class CarryConfig:
 
     def make_path(self):
         """The object's reference path (:func:`~coop_envs.cooperation.path.make_path`)."""
-        return make_path(self.path, self.speed, self.start_time, self.radius, self.waypoints)
+        return make_path(
+            self.path, self.speed, self.start_time, self.radius, self.waypoints, self.start_ramp
+        )
 
 
 class CarryDiagnostics(NamedTuple):
@@ -626,7 +633,8 @@ class CarryController:
                 # reference starts
                 path_velocity = self.path.velocity(self._time + self.period + self._gait_lead)
                 moving = float(np.hypot(path_velocity[0], path_velocity[1])) > 0.0
-                velocity = (cfg.speed if moving else 0.0, float(path_velocity[2]))
+                speed = self.path.speed_at(self._time + self.period + self._gait_lead)
+                velocity = (speed if moving else 0.0, float(path_velocity[2]))
                 if residual.footstep_offsets is not None:  # the leader walks by velocity
                     velocity = (
                         velocity[0] + residual.footstep_offsets[i, 0] / cfg.walking.single_support,

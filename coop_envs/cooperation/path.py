@@ -1,7 +1,8 @@
 """Reference paths of the carried object in the ground plane: straight, an arc, or waypoints.
 
 A path is the object's planned motion from its initial pose: a position along a curve at a
-constant speed after ``start_time``, with the heading tangent to the curve, so that a team
+constant speed after ``start_time`` (reached through a smooth start of ``start_ramp`` when it is
+positive), with the heading tangent to the curve, so that a team
 turning along it keeps its formation around the object (§6.4.6: the object's reference is what
 every robot's footsteps follow). Every path gives, at time t [s] after the first control period:
 
@@ -20,9 +21,18 @@ The three kinds:
   is followed at constant speed by arc length.
 
 The chapter gives no path model; these are the standard constant-speed parametrisations
-(a negative speed runs the curve backwards). The team controller
-(:class:`~coop_envs.controllers.carry.CarryController`) builds its path with :func:`make_path`
-from its configuration.
+(a negative speed runs the curve backwards).
+
+**The start.** With ``start_ramp`` T = 0 (the default) the speed steps from 0 to v at
+``start_time``. With T > 0 it rises as v·σ(τ), σ(τ) = 3τ² − 2τ³, τ = (t − start_time)/T ∈ [0, 1]
+(a smoothstep: speed and acceleration continuous, the acceleration 0 at both ends, at most
+1.5·v/T), so the arc length is v·T·(τ³ − τ⁴/2) during the ramp and v·(t − start_time − T/2)
+after it: the ramped path lags the stepped one by v·T/2. Why it exists: the speed step jolts
+every hand reference at once, and in the carrying scene that gives a one-period internal-force
+transient at ``start_time`` that no residual can reach (docs/design.md, "The path's start").
+
+The team controller (:class:`~coop_envs.controllers.carry.CarryController`) builds its path
+with :func:`make_path` from its configuration.
 """
 
 from __future__ import annotations
@@ -50,26 +60,51 @@ class PathError(ValueError):
     """A path's parameters are invalid; the message says what is valid."""
 
 
-def _check_common(speed: float, start_time: float) -> None:
+def _check_common(speed: float, start_time: float, start_ramp: float = 0.0) -> None:
     if not (math.isfinite(speed) and abs(speed) <= 0.5):
         raise PathError(f"speed must be a finite number with |v| ≤ 0.5 m/s, got {speed}")
     if not (math.isfinite(start_time) and start_time >= 0.0):
         raise PathError(f"start_time must be a finite number ≥ 0 s, got {start_time}")
+    if not (math.isfinite(start_ramp) and 0.0 <= start_ramp <= 10.0):
+        raise PathError(
+            f"start_ramp must be a finite number of seconds in [0, 10] (0: the speed steps at "
+            f"start_time), got {start_ramp}"
+        )
 
 
 @dataclass(frozen=True)
 class Path:
-    """Base of the paths: constant ``speed`` [m/s] along the curve from ``start_time`` [s]."""
+    """Base of the paths: constant ``speed`` [m/s] along the curve from ``start_time`` [s],
+    reached over ``start_ramp`` [s] (0: a step; module docstring, "The start")."""
 
     speed: float = 0.1
     start_time: float = 2.0
+    start_ramp: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_common(self.speed, self.start_time)
+        _check_common(self.speed, self.start_time, self.start_ramp)
 
     def travel(self, t: float) -> float:
         """Arc length covered at time ``t`` [m]."""
-        return self.speed * max(0.0, t - self.start_time)
+        elapsed = t - self.start_time
+        if elapsed <= 0.0:
+            return 0.0
+        ramp = self.start_ramp
+        if elapsed >= ramp:
+            return self.speed * (elapsed - 0.5 * ramp)
+        tau = elapsed / ramp
+        return self.speed * ramp * tau**3 * (1.0 - 0.5 * tau)
+
+    def speed_at(self, t: float) -> float:
+        """The speed along the curve at time ``t`` [m/s]: the time derivative of
+        :meth:`travel`."""
+        elapsed = t - self.start_time
+        if elapsed < 0.0:
+            return 0.0
+        if elapsed >= self.start_ramp:
+            return self.speed
+        tau = elapsed / self.start_ramp
+        return self.speed * tau * tau * (3.0 - 2.0 * tau)
 
     def moving(self, t: float) -> bool:
         return t >= self.start_time
@@ -92,10 +127,15 @@ class StraightPath(Path):
         return np.array([self.travel(t), 0.0, 0.0])
 
     def velocity(self, t: float) -> np.ndarray:
-        return np.array([self.speed if self.moving(t) else 0.0, 0.0, 0.0])
+        return np.array([self.speed_at(t), 0.0, 0.0])
 
     def describe(self) -> dict:
-        return {"kind": "straight", "speed_m_s": self.speed, "start_time_s": self.start_time}
+        return {
+            "kind": "straight",
+            "speed_m_s": self.speed,
+            "start_time_s": self.start_time,
+            "start_ramp_s": self.start_ramp,
+        }
 
 
 @dataclass(frozen=True)
@@ -120,7 +160,7 @@ class ArcPath(Path):
         if not self.moving(t):
             return np.zeros(3)
         psi = self.travel(t) / self.radius
-        v = self.speed
+        v = self.speed_at(t)
         return np.array([v * math.cos(psi), v * math.sin(psi), v / self.radius])
 
     def describe(self) -> dict:
@@ -129,6 +169,7 @@ class ArcPath(Path):
             "radius_m": self.radius,
             "speed_m_s": self.speed,
             "start_time_s": self.start_time,
+            "start_ramp_s": self.start_ramp,
         }
 
 
@@ -245,7 +286,8 @@ class WaypointPath(Path):
         psi_a = self._heading(ahead[0], ahead[1], self._hermite(*ahead)[1][0])
         psi_b = self._heading(behind[0], behind[1], self._hermite(*behind)[1][0])
         rate = math.remainder(psi_a - psi_b, 2.0 * math.pi) / (s + h - max(s - h, 0.0))
-        return np.array([*(self.speed * tangent), self.speed * rate])
+        v = self.speed_at(t)
+        return np.array([*(v * tangent), v * rate])
 
     def describe(self) -> dict:
         return {
@@ -254,17 +296,26 @@ class WaypointPath(Path):
             "length_m": self.length,
             "speed_m_s": self.speed,
             "start_time_s": self.start_time,
+            "start_ramp_s": self.start_ramp,
         }
 
 
-def make_path(kind: str, speed: float, start_time: float, radius: float = 3.0, waypoints=()):
+def make_path(
+    kind: str,
+    speed: float,
+    start_time: float,
+    radius: float = 3.0,
+    waypoints=(),
+    start_ramp: float = 0.0,
+):
     """The path of ``kind`` (one of :data:`PATH_KINDS`): ``radius`` [m] is the arc's,
     ``waypoints`` ((k, 3) ``[x, y, ψ]`` or the text of :func:`parse_waypoints`) the waypoint
-    path's; each is ignored by the other kinds."""
+    path's; each is ignored by the other kinds. ``start_ramp`` [s] is the smooth start (module
+    docstring, "The start")."""
     if kind == "straight":
-        return StraightPath(speed=speed, start_time=start_time)
+        return StraightPath(speed=speed, start_time=start_time, start_ramp=start_ramp)
     if kind == "arc":
-        return ArcPath(speed=speed, start_time=start_time, radius=radius)
+        return ArcPath(speed=speed, start_time=start_time, radius=radius, start_ramp=start_ramp)
     if kind == "waypoints":
         if isinstance(waypoints, str):
             waypoints = parse_waypoints(waypoints)
@@ -272,6 +323,9 @@ def make_path(kind: str, speed: float, start_time: float, radius: float = 3.0, w
         if points.size == 0:
             raise PathError('path "waypoints" needs waypoints, e.g. "1,0,0;2,1,1.57"')
         return WaypointPath(
-            speed=speed, start_time=start_time, waypoints=tuple(map(tuple, points.tolist()))
+            speed=speed,
+            start_time=start_time,
+            waypoints=tuple(map(tuple, points.tolist())),
+            start_ramp=start_ramp,
         )
     raise PathError(f"path must be one of {list(PATH_KINDS)}, got {kind!r}")

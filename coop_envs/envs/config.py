@@ -83,6 +83,10 @@ class EnvConfig:
             ``"x,y,ψ;…"``), :mod:`coop_envs.cooperation.path`.
         start_time: when the reference starts moving [s]; None: the team controller's own
             (``carry_config.start_time``, or :class:`CarryConfig`'s default).
+        start_ramp: the time over which the reference's speed rises from 0 to ``speed`` [s]
+            (a smoothstep, :mod:`coop_envs.cooperation.path`); 0: a step; None: the team
+            controller's own (:class:`CarryConfig`'s default is 0; docs/design.md, "The path's
+            start", says what the step costs).
         timestep: physics step [s].
         control_period: the analytic controller's period [s], an integer multiple of
             ``timestep`` (walking needs a few ms).
@@ -156,6 +160,7 @@ class EnvConfig:
     path_radius: float = 3.0
     waypoints: tuple | str = ()
     start_time: float | None = None
+    start_ramp: float | None = None
     timestep: float = 0.001
     control_period: float = 0.005
     decision_period: float = 0.02
@@ -327,7 +332,8 @@ class EnvConfig:
         ):
             raise EnvConfigError(f"start_time must be ≥ 0 s, got {self.start_time}")
         try:
-            make_path(self.path, self.speed, 0.0, self.path_radius, self.waypoints)
+            ramp = 0.0 if self.start_ramp is None else self.start_ramp
+            make_path(self.path, self.speed, 0.0, self.path_radius, self.waypoints, ramp)
         except PathError as error:
             raise EnvConfigError(str(error)) from None
         try:

@@ -230,6 +230,7 @@ class CarryCore:
                 "radius": config.path_radius,
                 "waypoints": config.waypoints,
                 "start_time": base.start_time if config.start_time is None else config.start_time,
+                "start_ramp": base.start_ramp if config.start_ramp is None else config.start_ramp,
                 **periodic,
             }
         )

@@ -118,7 +118,7 @@ class CarryParallelEnv(ParallelEnv):
     ## Arguments
     Keyword arguments are the fields of :class:`~coop_envs.envs.config.EnvConfig` (its
     docstring documents each): ``n_robots``, ``controller``, ``robot``, ``object_size``,
-    ``object_mass``, ``speed``, ``start_time``, ``timestep``, ``control_period``,
+    ``object_mass``, ``speed``, ``start_time``, ``start_ramp``, ``timestep``, ``control_period``,
     ``decision_period``, ``residual_mode``, ``carry_config``, the six ``*_bound``,
     ``out_of_range``, the six ``*_weight``, ``team_ratio``, the reward shapes, termination
     limits, ``max_cycles``, randomisation ranges, ``render_mode``, ``render_width``,
