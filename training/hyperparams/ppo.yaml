@@ -34,6 +34,10 @@ carry_v1:
     # no hand-rotation residual: its exploration noise alone tripled the spike penalty and it
     # has no lever on the peak (the inter-robot force F^I_AB along x at each touch-down)
     hand_rotation_bound: 0.0
+    # the object reference's speed rises over 1 s instead of a step: the step's one-period
+    # internal-force transient (≈ 18 N along z at 2.005 s) is beyond any residual and was the
+    # floor of the peak (docs/design.md, "The path's start"); 0 is the step of rounds 1–3
+    start_ramp: 1.0
   ppo:
     policy: MlpPolicy
     n_steps: 512
