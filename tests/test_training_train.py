@@ -65,6 +65,7 @@ def test_resolved_config_holds_the_overrides(run):
         "settle_time": 0.0,
         "internal_deadband": 5.0,
         "hand_rotation_bound": 0.0,
+        "start_ramp": 1.0,
         "n_robots": 2,
     }
     assert config["ppo"]["n_steps"] == 16 and config["ppo"]["policy_kwargs"]["net_arch"] == [16, 16]
