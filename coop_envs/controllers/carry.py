@@ -631,10 +631,10 @@ class CarryController:
                 # the path's speed and yaw rate, started one gait start delay early (as the
                 # footstep planners' preview) so that its first step lands when the object
                 # reference starts
-                path_velocity = self.path.velocity(self._time + self.period + self._gait_lead)
+                t_ahead = self._time + self.period + self._gait_lead
+                path_velocity = self.path.velocity(t_ahead)
                 moving = float(np.hypot(path_velocity[0], path_velocity[1])) > 0.0
-                speed = self.path.speed_at(self._time + self.period + self._gait_lead)
-                velocity = (speed if moving else 0.0, float(path_velocity[2]))
+                velocity = (self.path.speed_at(t_ahead) if moving else 0.0, float(path_velocity[2]))
                 if residual.footstep_offsets is not None:  # the leader walks by velocity
                     velocity = (
                         velocity[0] + residual.footstep_offsets[i, 0] / cfg.walking.single_support,
