@@ -125,7 +125,11 @@ class EnvConfig:
         internal_deadband: internal-force error below which there is no penalty [N];
         internal_scale: error above the dead band that costs 1 [N];
         internal_rate_scale: rate of the internal-force error that costs 1 [N/s].
-        zmp_margin_cap: margin beyond which there is no more reward [m];
+        zmp_margin_cap: margin beyond which there is no more reward [m]. The carry walks at
+            minimum margins of 40–60 mm, so with the default 0.03 the term is the same at
+            every step of a normal carry and only a near-fall moves it; 0.07 (about the
+            sole's half width) makes it grade the margin itself (docs/design.md, "Training
+            on carry_v1: the fifth round");
         zmp_negative_slope: penalty per ``zmp_margin_cap`` of ZMP outside the polygon, which
             saturates there [–].
 
