@@ -2,9 +2,9 @@
 
 A path is the object's planned motion from its initial pose: a position along a curve at a
 constant speed after ``start_time`` (reached through a smooth start of ``start_ramp`` when it is
-positive), with the heading tangent to the curve, so that a team
-turning along it keeps its formation around the object (§6.4.6: the object's reference is what
-every robot's footsteps follow). Every path gives, at time t [s] after the first control period:
+positive), with the heading tangent to the curve, so that a team turning along it keeps its
+formation around the object (§6.4.6: the object's reference is what every robot's footsteps
+follow). Every path gives, at time t [s] after the first control period:
 
 * :meth:`~Path.pose`: the planar displacement ``[x, y, ψ]`` from the initial object pose, in
   {W} (x, y [m]) and about z (ψ [rad]);

@@ -51,8 +51,11 @@ carry_v1:
     # network keeps its own 256-wide layers.
     learning_rate: 0.0001
     target_kl: 0.03
-    # an internal-force spike follows its cause within ≈ 0.1 s: a 1 s horizon (50 decisions)
-    # lowers the variance of the advantages against the 2 s of gamma 0.99
+    # a hand-reference pulse's internal-force spike follows it within ≈ 0.1 s: a 0.4 s horizon
+    # (1/(1 − gamma) = 20 decisions of 20 ms) lowers the variance of the advantages against
+    # the 2 s of gamma 0.99. The internal-force setpoint acts through the force loop (≈ 2 s),
+    # beyond it: the fifth round trained that lever with gamma 0.99 and gae_lambda 0.98
+    # (docs/design.md, "Training on carry_v1: the fifth round")
     gamma: 0.95
     gae_lambda: 0.9
     clip_range: 0.2
