@@ -48,3 +48,30 @@ def test_reward_terms_mix_team_and_individual():
     np.testing.assert_allclose(terms["zmp_margin"], 0.5 * np.array([0.75 + 0.25 * 0.5, 0.25 * 0.5]))
     np.testing.assert_allclose(terms["tracking"], [1.0, 1.0])
     np.testing.assert_allclose(terms["effort"], [0.0, 0.0])
+
+
+def test_spike_power_weighs_the_highest_spike():
+    # exceedances of 30 N and 10 N above a 20 N band, scale 10 N: 3 and 1 linear, 9 and 1
+    # squared; power 1 is the linear term bit for bit
+    error = np.array([[50.0, 30.0], [10.0, 5.0]])
+    np.testing.assert_array_equal(R.internal_spike(error, 20, 10, 2.0), [-9.0, -1.0])
+    np.testing.assert_array_equal(
+        R.internal_spike(error, 20, 10, 1.0), R.internal_spike(error, 20, 10)
+    )
+    cfg = EnvConfig(internal_spike_power=2.0, internal_scale=10.0, internal_deadband=20.0)
+    x = R.RewardInput(
+        position_error=0.0,
+        force_error=np.array([[0.0, 0.0, 0.0], [50.0, 20.0, 30.0]]),  # squared: -9, 0, -1
+        margins=np.array([[0.03, 0.03]]),
+        fell=np.array([False, False]),
+        actions=np.zeros((2, 22)),
+    )
+    terms = R.reward_terms(x, cfg, np.array([[0, 2], [1, 2]]))
+    # team_ratio 0.5: robot 0 (0.5·(−9) + 0.5·(−9)), robot 1 (0.5·(−1) + 0.5·(−9))
+    np.testing.assert_allclose(terms["internal_spike"], [-9.0, -5.0])
+
+
+@pytest.mark.parametrize("power", [0.5, float("nan"), "2"])
+def test_spike_power_below_one_is_refused(power):
+    with pytest.raises(ValueError, match="internal_spike_power must be a finite number ≥ 1"):
+        EnvConfig(internal_spike_power=power)

@@ -124,6 +124,10 @@ class EnvConfig:
         tracking_scale: object position error at which the tracking term is e⁻¹ [m].
         internal_deadband: internal-force error below which there is no penalty [N];
         internal_scale: error above the dead band that costs 1 [N];
+        internal_spike_power: exponent p ≥ 1 of the spike term, −((e − deadband)⁺/scale)^p.
+            1 (the default) sums the exceedances, which weighs a long spike like a high one;
+            2 weighs the highest spikes most and so ranks policies much as the episode's peak
+            does (docs/design.md, "Training on carry_v1: the sixth round");
         internal_rate_scale: rate of the internal-force error that costs 1 [N/s].
         zmp_margin_cap: margin beyond which there is no more reward [m]. The carry walks at
             minimum margins of 40–60 mm, so with the default 0.03 the term is the same at
@@ -189,6 +193,7 @@ class EnvConfig:
     tracking_scale: float = 0.05
     internal_deadband: float = 20.0
     internal_scale: float = 50.0
+    internal_spike_power: float = 1.0
     internal_rate_scale: float = 2000.0
     zmp_margin_cap: float = 0.03
     zmp_negative_slope: float = 10.0
@@ -300,6 +305,15 @@ class EnvConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise EnvConfigError(f"{name} must be a finite number > 0, got {value!r}")
+        if not (
+            isinstance(self.internal_spike_power, (int, float))
+            and math.isfinite(self.internal_spike_power)
+            and self.internal_spike_power >= 1.0
+        ):
+            raise EnvConfigError(
+                "internal_spike_power must be a finite number ≥ 1 (1: the exceedance, 2: its "
+                f"square), got {self.internal_spike_power!r}"
+            )
         if self.force_gain_bound >= 1.0:
             raise EnvConfigError(
                 f"force_gain_bound must be < 1 (the gains stay positive), got "

@@ -10,13 +10,13 @@ for ``tracking``. With e_r the object position error at the end of the step, e_f
 force error ‖f^I − f^I,des‖ (individual: the largest over the labels that involve the robot's
 hands, :func:`~coop_envs.envs.observations.own_labels`, e.g. F12 and F_AB for robot 0 of two;
 team: the largest over the basis' internal wrenches, as the metric's team peak), m_i the
-robot's ZMP margin and a_i its action:
+robot's ZMP margin, a_i its action and p = ``internal_spike_power``:
 
 =====================  ==============================================================  ==========
 term                   unscaled value                                                  team value
 =====================  ==============================================================  ==========
 ``tracking``           exp(−(e_r / tracking_scale)²)                                   (team only)
-``internal_spike``     −max_k max(0, e_f,k − deadband) / internal_scale                worst pair
+``internal_spike``     −(max_k max(0, e_f,k − deadband) / internal_scale)^p            worst pair
 ``internal_rate``      −max_k |e_f,k − e_f,k−1| / (T_c · internal_rate_scale)          worst pair
 ``zmp_margin``         min(m, cap)/cap for m ≥ 0, −slope·min(−m, cap)/cap below         mean
                        (m = min_k m_k: the penalty saturates at −slope)
@@ -55,8 +55,11 @@ def tracking(error: float, scale: float) -> float:
     return float(np.exp(-((error / scale) ** 2)))
 
 
-def internal_spike(force_error: np.ndarray, deadband: float, scale: float) -> np.ndarray:
-    return -np.max(np.maximum(force_error - deadband, 0.0), axis=0) / scale
+def internal_spike(
+    force_error: np.ndarray, deadband: float, scale: float, power: float = 1.0
+) -> np.ndarray:
+    excess = np.max(np.maximum(force_error - deadband, 0.0), axis=0) / scale
+    return -(excess if power == 1.0 else excess**power)
 
 
 def internal_rate(force_error: np.ndarray, period: float, scale: float) -> np.ndarray:
@@ -85,7 +88,9 @@ def reward_terms(x: RewardInput, config, own_labels: np.ndarray) -> dict[str, np
     def mix(individual: np.ndarray, team: float) -> np.ndarray:
         return (1.0 - beta) * individual + beta * team
 
-    spike = internal_spike(x.force_error[1:], c.internal_deadband, c.internal_scale)  # (L,)
+    spike = internal_spike(
+        x.force_error[1:], c.internal_deadband, c.internal_scale, c.internal_spike_power
+    )  # (L,)
     rate = internal_rate(x.force_error, c.control_period, c.internal_rate_scale)  # (L,)
     worst = np.nanmin(np.where(np.isfinite(x.margins), x.margins, np.inf), axis=0)
     margin = np.where(
