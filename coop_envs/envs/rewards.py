@@ -59,7 +59,7 @@ def internal_spike(
     force_error: np.ndarray, deadband: float, scale: float, power: float = 1.0
 ) -> np.ndarray:
     excess = np.max(np.maximum(force_error - deadband, 0.0), axis=0) / scale
-    return -(excess if power == 1.0 else excess**power)
+    return -(excess**power)  # x**1 is x exactly (IEEE 754 pow)
 
 
 def internal_rate(force_error: np.ndarray, period: float, scale: float) -> np.ndarray:

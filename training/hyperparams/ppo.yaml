@@ -54,8 +54,8 @@ carry_v1:
     # a hand-reference pulse's internal-force spike follows it within ≈ 0.1 s: a 0.4 s horizon
     # (1/(1 − gamma) = 20 decisions of 20 ms) lowers the variance of the advantages against
     # the 2 s of gamma 0.99. The internal-force setpoint acts through the force loop (≈ 2 s),
-    # beyond it: the fifth round trained that lever with gamma 0.99 and gae_lambda 0.98
-    # (docs/design.md, "Training on carry_v1: the fifth round")
+    # beyond it: the fifth and sixth rounds trained that lever with gamma 0.99 and gae_lambda
+    # 0.98 (ppo_force_x.yaml; docs/design.md, "Training on carry_v1: the sixth round")
     gamma: 0.95
     gae_lambda: 0.9
     clip_range: 0.2
