@@ -33,13 +33,15 @@ Rewards (every term in ``info`` as ``reward_<term>``; they sum to the reward), p
     * ``cone``: 0.1 · min(cone margin, 5 N) (clipped below at −5 N);
     * ``tracking``: −(10 · position error [m] + orientation error [rad]);
     * ``zmp``: 10 · min(ZMP margin, 0.02 m) (0 while not valid);
-    * ``alive``: 0.1; a drop, fall or instability ends with ``termination`` = −10.
+    * ``alive``: 0.1; a drop, a box not lifted, a fall or an instability ends with
+      ``termination`` = −10.
 
 Starting State: the ``grasp`` keyframe (palms on the box, box on its support); ``reset(seed)``
     draws the real mass and friction (:func:`~coop_envs.dualarm.episode.randomisation`).
 
-Episode End: termination on a drop, a fall, an unstable simulation or a QP failure
-    (``info["end_reason"]``); truncation at the end of the reference.
+Episode End: termination on a drop, a box not lifted off its support by the lift time, a
+    fall, an unstable simulation or a QP failure (``info["end_reason"]``); truncation at the
+    end of the reference.
 
 Arguments: ``squeeze`` (10 N), ``reduced`` (False), ``periods_per_step`` (10),
     ``squeeze_bound``, ``linear_bound``, ``angular_bound``, ``shake_duration`` (1.2 s).

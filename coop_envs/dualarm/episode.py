@@ -6,10 +6,15 @@ advances one control period at a time (:meth:`ShakeEpisode.period`), so the base
 
 * ``slip_max_m``: per palm, the largest tangential displacement of the palm centre relative to
   the box, in the box's face plane, from the grasp (t = ``t_grasp``) on;
+* ``slip_rotation_max_rad``: per palm, the largest rotation of the palm relative to the box
+  about the contact normal (the palm's z), from the keyframe, over the same times: the
+  torsional slip, which the centre's displacement does not see;
 * ``cone_margin_min_N``: the least friction-cone margin ``μ f_n − ‖f_t‖`` of the palms' summed
   contact forces with the real μ (:func:`~coop_envs.dualarm.cone.friction_margin`);
 * ``dropped``: the box touched the floor, a palm slipped more than 3 cm, or both palms lost
   contact for 50 ms after the support was lowered;
+* ``not_lifted``: at ``t_lift``, when the support is lowered, the box centre has risen less
+  than half the planned lift (the palms slid along a box that still stands on its support);
 * ``fell``: :class:`~coop_envs.metrics.FallCriterion` on the base;
 * object position and orientation errors ``‖p − p_des‖``, ``‖log(R_desᵀ R)‖`` (max over the
   shake, t ≥ ``t_shake``); CoM error ``‖c − c₀‖`` and base orientation error (max);
@@ -43,6 +48,7 @@ __all__ = ["EpisodeConfig", "PeriodRecord", "ShakeEpisode", "randomisation", "ru
 SETTLE_S = 0.3  # docs/design.md "Settle time"
 DROP_SLIP_M = 0.03
 DROP_NO_CONTACT_S = 0.05
+LIFTED_FRACTION = 0.5  # of the planned lift, at t_lift (module doc, ``not_lifted``)
 
 
 def randomisation(seed: int) -> tuple[float, float]:
@@ -93,6 +99,7 @@ class PeriodRecord(NamedTuple):
     palm_wrench_sensor: np.ndarray  # (2, 6) wrist F/T read-out in {H_j}
     palm_wrench_cmd: np.ndarray  # (2, 6) the QP's wrenches
     slip: np.ndarray  # (2,) [m]
+    slip_rotation: np.ndarray  # (2,) [rad], about each palm's normal
     cone_margin: np.ndarray  # (2,) [N]
     position_error: float
     orientation_error: float
@@ -143,8 +150,10 @@ class ShakeEpisode:
         self._base_height0 = float(d.xpos[r.waist_body, 2])
         self._com0 = d.subtree_com[r.waist_body].copy()
         self._base_rot0 = d.xmat[r.waist_body].reshape(3, 3).copy()
-        palm_p, _ = self.scene.palm_poses(d)
+        palm_p, palm_r = self.scene.palm_poses(d)
         self._palm_in_object = np.einsum("ji,kj->ki", rotation0, palm_p - position0)
+        self._palm_rot_in_object = np.einsum("ji,kjl->kil", rotation0, palm_r)  # (2, 3, 3)
+        self._height0 = float(position0[2])
         self.t = 0.0
         self.no_contact_s = 0.0
         self.support_lowered = False
@@ -163,6 +172,9 @@ class ShakeEpisode:
         """
         scene, data, traj = self.scene, self.data, self.trajectory
         if not self.support_lowered and self.t >= traj.t_lift:
+            risen = scene.object_pose(data)[0][2] - self._height0
+            if risen < LIFTED_FRACTION * traj.lift and self.end_reason is None:
+                self.end_reason = "not lifted"
             scene.lower_support(data)
             self.support_lowered = True
         ref = traj.sample(self.t)
@@ -190,9 +202,13 @@ class ShakeEpisode:
         if why is not None and self.end_reason is None:
             self.end_reason = f"unstable: {why}"
         position, rotation = scene.object_pose(data)
-        palm_p, _ = scene.palm_poses(data)
+        palm_p, palm_r = scene.palm_poses(data)
         rel = np.einsum("ji,kj->ki", rotation, palm_p - position) - self._palm_in_object
         slip = np.hypot(rel[:, 0], rel[:, 2])  # the faces are the box's ±y: x and z are tangent
+        # palm j's rotation since the keyframe, relative to the box, in its own frame: its z
+        # component turns the palm about the contact normal
+        turn = np.einsum("kji,jl,klm->kim", self._palm_rot_in_object, rotation.T, palm_r)
+        slip_rotation = np.abs([pin.log3(turn[k])[2] for k in range(2)])
         contact = scene.palm_contact(data)
         margin = friction_margin(contact.wrench, self.mu)
         grasped = self.t >= traj.t_grasp
@@ -238,6 +254,7 @@ class ShakeEpisode:
             palm_wrench_sensor=reading.hand_wrench[0].copy(),
             palm_wrench_cmd=np.zeros((2, 6)) if out is None else out.palm_wrench,
             slip=slip if grasped else np.zeros(2),
+            slip_rotation=slip_rotation if grasped else np.zeros(2),
             cone_margin=margin,
             position_error=float(np.linalg.norm(position - ref.position)),
             orientation_error=float(np.linalg.norm(pin.log3(ref.rotation.T @ rotation))),
@@ -265,6 +282,7 @@ def summarise(episode: ShakeEpisode, records: list[PeriodRecord]) -> dict:
     shake = [r for r in records if r.t >= traj.t_shake]
     grasped = [r for r in records if r.t >= traj.t_grasp]
     slip = np.array([r.slip for r in grasped]) if grasped else np.zeros((1, 2))
+    turn = np.array([r.slip_rotation for r in grasped]) if grasped else np.zeros((1, 2))
     margin = np.array([r.cone_margin for r in grasped]) if grasped else np.zeros((1, 2))
     zmp = np.array([r.zmp_margin for r in records])
     cost = np.array([r.controller_s for r in records]) * 1e6
@@ -281,10 +299,15 @@ def summarise(episode: ShakeEpisode, records: list[PeriodRecord]) -> dict:
         "planned_duration_s": traj.duration,
         "end_reason": episode.end_reason,
         "dropped": episode.end_reason == "dropped",
+        "not_lifted": episode.end_reason == "not lifted",
         "fell": episode.end_reason == "fell",
         "unstable": bool(episode.end_reason and episode.end_reason.startswith("unstable")),
         "completed": episode.end_reason is None,
         "slip_max_m": {"right": float(slip[:, 0].max()), "left": float(slip[:, 1].max())},
+        "slip_rotation_max_rad": {
+            "right": float(turn[:, 0].max()),
+            "left": float(turn[:, 1].max()),
+        },
         "cone_margin_min_N": float(margin.min()),
         "object_position_error_max_m": _finite_max([r.position_error for r in shake]),
         "object_orientation_error_max_rad": _finite_max([r.orientation_error for r in shake]),
