@@ -24,6 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from coop_envs.quintic import quintic
 from coop_envs.spatial import so3_exp
 
 __all__ = ["ObjectReference", "ShakeTrajectory"]
@@ -41,14 +42,9 @@ class ObjectReference(NamedTuple):
     phase: str  # "grasp", "lift", "hold", "shake_x" … "rotate_z", "done"
 
 
-def _quintic(u: float) -> tuple[float, float, float]:
-    """h(u) = 10u³ − 15u⁴ + 6u⁵ on [0, 1] and its first two derivatives in u."""
-    u = min(max(u, 0.0), 1.0)
-    return (
-        u**3 * (10 - 15 * u + 6 * u * u),
-        30 * u * u * (1 - u) ** 2,
-        60 * u * (1 - u) * (1 - 2 * u),
-    )
+def _blend(u: float) -> tuple[float, float, float]:
+    """The quintic blend h(u) and its first two derivatives in u, u clamped to [0, 1]."""
+    return quintic(min(max(u, 0.0), 1.0))
 
 
 @dataclass(frozen=True)
@@ -105,10 +101,10 @@ class ShakeTrajectory:
     def _envelope(self, tau: float) -> tuple[float, float, float]:
         r, total = self.ramp, self.shake_duration
         if tau < r:
-            h, dh, ddh = _quintic(tau / r)
+            h, dh, ddh = _blend(tau / r)
             return h, dh / r, ddh / (r * r)
         if tau > total - r:
-            h, dh, ddh = _quintic((total - tau) / r)
+            h, dh, ddh = _blend((total - tau) / r)
             return h, -dh / r, ddh / (r * r)
         return 1.0, 0.0, 0.0
 
@@ -129,7 +125,7 @@ class ShakeTrajectory:
         rotation = np.eye(3)
         if t < self.t_grasp:
             return ObjectReference(p, rotation, twist, acc, "grasp")
-        h, dh, ddh = _quintic((t - self.t_grasp) / (self.t_lift - self.t_grasp))
+        h, dh, ddh = _blend((t - self.t_grasp) / (self.t_lift - self.t_grasp))
         span = self.t_lift - self.t_grasp
         p[2] += self.lift * h
         if t < self.t_lift:

@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from coop_envs._validation import as_finite_array
+from coop_envs.quintic import quintic
 from coop_envs.walking.footsteps import wrap_angle
 
 __all__ = ["SwingConfig", "SwingSample", "swing_trajectory"]
@@ -53,15 +54,6 @@ class SwingSample(NamedTuple):
     rotation: np.ndarray  # (n, 3, 3), rotation about z by yaw
 
 
-def _quintic(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """s, ds/dτ, d²s/dτ² of 10τ³ − 15τ⁴ + 6τ⁵."""
-    t2 = tau * tau
-    s = t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
-    ds = 30.0 * t2 * (1.0 - tau) ** 2
-    dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
-    return s, ds, dds
-
-
 def _bump(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """b, db/dτ, d²b/dτ² of 64 τ³ (1 − τ)³."""
     u = tau * (1.0 - tau)
@@ -94,7 +86,7 @@ def swing_trajectory(
         raise ValueError(f"duration must be a positive time in s, got {duration}")
     if t.size and (t.min() < 0.0 or t.max() > 1.0):
         raise ValueError(f"tau must lie in [0, 1], got values in [{t.min():g}, {t.max():g}]")
-    s, ds, dds = _quintic(t)
+    s, ds, dds = quintic(t)
     b, db, ddb = _bump(t)
     delta = p1[:3] - p0[:3]  # (3,)
     delta_yaw = float(wrap_angle(p1[3] - p0[3]))
