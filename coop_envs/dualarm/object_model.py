@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coop_envs.spatial import GRAVITY, cross3, skew
+from coop_envs.spatial import GRAVITY, cross3, wrench_transform
 
 __all__ = ["ObjectModel", "contact_map"]
 
@@ -32,19 +32,19 @@ _G = np.array([0.0, 0.0, -GRAVITY])
 def contact_map(object_position, contact_positions, contact_rotations) -> np.ndarray:
     """C_cO (6, 12): palm wrenches in {H_j} at p_Hj → net wrench on the object at its CoM, {W}.
 
+    The two wrench transforms (6.38) of :func:`~coop_envs.spatial.wrench_transform` side by side.
+
     Args:
         object_position: (3,) CoM in {W}.
         contact_positions: (2, 3) contact-frame origins in {W}.
         contact_rotations: (2, 3, 3) contact-frame orientations in {W}.
     """
-    c = np.zeros((6, 12))
-    for j in range(2):
-        rot = contact_rotations[j]
-        arm = contact_positions[j] - object_position
-        c[:3, 6 * j : 6 * j + 3] = rot
-        c[3:, 6 * j : 6 * j + 3] = skew(arm) @ rot
-        c[3:, 6 * j + 3 : 6 * j + 6] = rot
-    return c
+    return np.hstack(
+        [
+            wrench_transform(contact_rotations[j], contact_positions[j] - object_position)
+            for j in range(2)
+        ]
+    )
 
 
 @dataclass(frozen=True)
