@@ -10,9 +10,10 @@ be checked against them. What it records (:func:`record`):
 
 * ``core/{n}r/{controller}``: ``CarryCore`` with no residual, ``DURATION_S`` from the reset
   with seed 7 (object mass, push, grasp and joint offsets drawn as usual); every
-  ``EVERY``-th control period: the object pose (position, w-x-y-z quaternion), the measured
-  internal wrenches F^I, the full ``qpos`` and the ZMP margins; plus the episode metrics of
-  :func:`coop_envs.envs.episode.episode_metrics` over the whole run;
+  ``EVERY``-th control period: its time since the reset [s], the object pose (position,
+  w-x-y-z quaternion), the measured internal wrenches F^I, the full ``qpos`` and the ZMP
+  margins; plus the episode metrics of :func:`coop_envs.envs.episode.episode_metrics` over
+  the whole run;
 * ``env/{n}r``: ``CarryParallelEnv`` (symmetry type) reset with seed 3 and stepped with seeded
   uniform random actions in [-1, 1] for ``ENV_STEPS`` decisions: every agent's observation and
   reward at each step;
@@ -20,8 +21,9 @@ be checked against them. What it records (:func:`record`):
   (:func:`library_versions`); other releases of MuJoCo, Pinocchio, numpy or scipy compute
   other round-off, and so does another CPU under the same releases (their SIMD and BLAS
   kernels are chosen at run time: a recording from another machine, under the same releases,
-  differed by 6e-14 in the first object pose on an AMD EPYC with AVX2), so the test compares
-  only under the same ones.
+  differed by 6e-14 in the first object pose on an AMD EPYC with AVX2), so the bit-for-bit
+  comparison runs only under the same ones; the tolerance comparison of
+  ``tests/test_golden.py`` runs everywhere.
 """
 
 from __future__ import annotations
@@ -56,12 +58,13 @@ def record_core(n_robots: int, controller: str) -> dict[str, np.ndarray]:
     log = EpisodeLog(core)
     core.reset(np.random.default_rng(CORE_SEED))
     obj = None
-    rows: dict[str, list] = {"object": [], "internal": [], "qpos": [], "margins": []}
+    rows: dict[str, list] = {"time": [], "object": [], "internal": [], "qpos": [], "margins": []}
     for k in range(round(DURATION_S / core.config.control_period)):
         record = core.control_step()
         obj = core.object_body
         if k % EVERY == EVERY - 1 or record.unstable is not None:
             data = core.data
+            rows["time"].append(record.time)
             rows["object"].append(np.concatenate([data.xpos[obj], data.xquat[obj]]))
             rows["internal"].append(record.internal)
             rows["qpos"].append(data.qpos.copy())
