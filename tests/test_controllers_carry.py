@@ -16,27 +16,62 @@ from coop_envs.sim.scene import OBJECT_BODY
 from coop_envs.spatial import wrenches_to_point
 
 
-@pytest.fixture(scope="module", params=CONTROLLERS)
-def short_run(request):
-    # 3.5 s: the robots start walking and the object moves for 1.5 s
-    return run_carry(2, request.param, 0.1, 3.5, seed=0, record=True)
+@pytest.fixture(scope="module")
+def short_runs():
+    # 3.5 s: the robots start walking at 2 s and the object moves for 1.5 s
+    return {c: run_carry(2, c, 0.1, 3.5, seed=0, record=True) for c in CONTROLLERS}
 
 
-def test_no_fall_and_finite_wrenches(short_run):
-    assert not short_run["unstable"]
-    assert not short_run["fell"], short_run["robots_metrics"]
-    assert np.all(np.isfinite(short_run["series"]["internal"]))
-    team = short_run["internal"]["team"]
-    assert np.isfinite(team["peak_N"]) and team["peak_N"] < 2000.0
-    assert short_run["distance_carried_m"] > 0.02
+# Seed 0, 3.5 s, measured on 6ca4784: symmetry / position only / leader–follower
+# team force peak 18.8 / 26.2 / 110 N, spikes above 50 N 0 / 0 / 589, carried
+# 0.1503 / 0.1501 / 0.039 m, object error max 4.5 / 5.4 / 111 mm, ZMP margin min
+# 56 / 60 / 0.0 mm.
+REFERENCE_DISTANCE = 0.15  # [m] 0.1 m/s for the 1.5 s after the start at 2 s
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_no_fall_and_finite_wrenches(short_runs, controller):
+    run = short_runs[controller]
+    assert run["controller"] == controller
+    assert not run["unstable"]
+    assert not run["fell"], run["robots_metrics"]
+    assert np.all(np.isfinite(run["series"]["internal"]))
+    assert run["sim_s"] == pytest.approx(3.5)
+
+
+@pytest.mark.parametrize("controller", ["symmetry", "position_only"])
+def test_symmetry_and_position_only_carry_along_the_reference(short_runs, controller):
+    """Both hold the internal forces and carry the box the reference's distance; the bounds
+    are the measured values (above) plus about 40 %."""
+    run = short_runs[controller]
+    team = run["internal"]["team"]
+    assert team["peak_N"] < 36.0 and team["spikes"] == 0, team
+    assert run["distance_carried_m"] == pytest.approx(REFERENCE_DISTANCE, abs=0.005)
+    assert run["object_position_error_max_m"] < 0.008
+    for robot in run["robots_metrics"]:
+        assert robot["zmp_margin_min_m"] > 0.04, robot
+
+
+def test_leader_follower_lags_and_builds_internal_force(short_runs):
+    """The follower's hands give way to the object's pull and its steps follow them (§6.4.4):
+    within 3.5 s it stands on the edge of its support and has carried a quarter of the
+    distance, under internal forces several times those of the other two. A fault that ran
+    another controller under this name fails here."""
+    run = short_runs["leader_follower"]
+    team = run["internal"]["team"]
+    assert team["peak_N"] > 70.0 and team["spikes"] > 100, team
+    assert run["distance_carried_m"] < 0.5 * REFERENCE_DISTANCE
+    assert min(r["zmp_margin_min_m"] for r in run["robots_metrics"]) < 0.01
 
 
 def test_symmetry_tracks_the_object_and_holds_internal_forces():
+    # seed 1, measured on 6ca4784: object error max 4.50 mm, team force RMS 3.75 N, ZMP
+    # margin min 56.2 mm; bounds: the measured values plus about 35 %
     result = run_carry(2, "symmetry", 0.1, 3.5, seed=1)
-    assert result["object_position_error_max_m"] < 0.03
-    assert result["internal"]["team"]["rms_N"] < 60.0
+    assert result["object_position_error_max_m"] < 0.006
+    assert result["internal"]["team"]["rms_N"] < 5.0
     for robot in result["robots_metrics"]:
-        assert robot["zmp_margin_min_m"] > 0.0
+        assert robot["zmp_margin_min_m"] > 0.04
 
 
 def test_team_basis_split_recomposes_the_measured_wrenches():
