@@ -65,6 +65,7 @@ from coop_envs.dualarm.object_model import ObjectModel, contact_map
 from coop_envs.dualarm.trajectory import ObjectReference
 from coop_envs.dualarm.wrench_qp import ContactWrenchQP
 from coop_envs.robot import constants as C
+from coop_envs.robot.mjcf import PARAMS_BY_NAME
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.spatial import GRAVITY, cross3
 
@@ -144,6 +145,50 @@ def _pinv(mat: np.ndarray, tolerance: float = 1e-8) -> np.ndarray:
     return mat.T @ (vectors / values[keep]) @ vectors.T
 
 
+class _Kinematics(NamedTuple):
+    """What one period's forward kinematics gives (Pinocchio, {W} axes, ``LOCAL_WORLD_ALIGNED``)."""
+
+    mass_matrix: np.ndarray  # (34, 34) M(q)
+    nle: np.ndarray  # (34,) h(q, v)
+    com: np.ndarray  # (3,)
+    com_vel: np.ndarray  # (3,)
+    com_drift: np.ndarray  # (3,) J̇_c v
+    jac_com: np.ndarray  # (3, 34)
+    feet_jac: np.ndarray  # (12, 34) right then left sole
+    feet_drift: np.ndarray  # (12,) J̇_feet v
+    feet_rot: np.ndarray  # (2, 3, 3)
+    palm_jac: list  # 2 × (6, 34)
+    palm_pos: np.ndarray  # (2, 3)
+    palm_rot: np.ndarray  # (2, 3, 3)
+    palm_twist: np.ndarray  # (2, 6) [v; ω] at the palm origins
+    palm_drift: list  # 2 × (6,) J̇_H v
+    base_rot: np.ndarray  # (3, 3) the waist
+
+
+class _ObjectEstimate(NamedTuple):
+    """The object's pose and twist from the palms' forward kinematics, {W}."""
+
+    position: np.ndarray  # (3,)
+    rotation: np.ndarray  # (3, 3)
+    velocity: np.ndarray  # (3,)
+    omega: np.ndarray  # (3,)
+
+
+class _TaskHierarchy:
+    """The acceleration-level null-space prioritisation (2): tasks added in priority order."""
+
+    def __init__(self, nv: int) -> None:
+        self.dv = np.zeros(nv)
+        self._proj = np.eye(nv)
+
+    def add(self, jac: np.ndarray, target: np.ndarray) -> None:
+        """Task ``J v̇ = target`` in the null space of the tasks added before."""
+        jp = jac @ self._proj
+        pinv = _pinv(jp)
+        self.dv = self.dv + pinv @ (target - jac @ self.dv)
+        self._proj = self._proj - pinv @ jp
+
+
 class ShakeController:
     """The controller of the module doc for one robot.
 
@@ -165,8 +210,6 @@ class ShakeController:
         self._damping = model.damping
         h = config.palm_half_size
         self._palm_qp = ContactWrenchQP(config.mu_palm, h, h, config.min_normal)
-        from coop_envs.robot.mjcf import PARAMS_BY_NAME
-
         params = PARAMS_BY_NAME["hoap2_like"]
         self._foot_qp = ContactWrenchQP(
             config.mu_floor, 0.5 * params.sole_length, 0.5 * params.sole_width, 0.5
@@ -177,7 +220,6 @@ class ShakeController:
         self._unit_squeeze = (
             squeeze / config.squeeze if config.squeeze > 0 else np.eye(12)[2] + np.eye(12)[8]
         )
-        self._g = np.array([0.0, 0.0, -GRAVITY])
 
     def reset(self, joint_pos, imu_quat, base_position, object_position, object_rotation) -> None:
         """Initialise from the first read-out and the perceived base and object poses."""
@@ -231,11 +273,37 @@ class ShakeController:
             estimate_mass: update the reduced model's F/T mass estimate (object held still).
             squeeze_offset: added to the squeeze setpoint s [N] (a learning residual).
         """
-        cfg = self.config
-        model, data = self._pm, self._pd
         q, v = self._estimate(
             reading.joint_pos, reading.joint_vel, reading.imu_quat, reading.imu_gyro
         )
+        kin = self._kinematics(q, v)
+        obj = self._object_estimate(kin)
+        acc_ref = self._object_acceleration(reference, obj)
+        dv = self._motion(q, v, kin, obj, acc_ref)
+        if estimate_mass and self.config.object.reduced:
+            self._update_mass(reading.hand_wrench, kin.palm_rot)
+        object_wrench, palm = self._palm_wrenches(
+            reading.hand_wrench, kin, obj, acc_ref, squeeze_offset
+        )
+        tau = self._torques(v, kin, dv, palm)
+        twist = np.concatenate([obj.velocity, obj.omega])
+        self.last_estimate = (obj.position, obj.rotation, twist)
+        return ControllerOutput(
+            tau=tau,
+            palm_wrench=palm.reshape(2, 6),
+            object_wrench=object_wrench,
+            object_position=obj.position,
+            object_rotation=obj.rotation,
+            object_twist=twist,
+            com=kin.com,
+            base_rotation=kin.base_rot.copy(),
+            mass_estimate=self._mass,
+        )
+
+    # ---- one period, by concern ----
+    def _kinematics(self, q: np.ndarray, v: np.ndarray) -> _Kinematics:
+        """Dynamics, CoM, the feet's and palms' Jacobians, poses, twists and drifts at (q, v)."""
+        model, data = self._pm, self._pd
         pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
         pin.updateFramePlacements(model, data)
         mass_matrix = pin.crba(model, data, q)
@@ -245,106 +313,133 @@ class ShakeController:
         com_vel = data.vcom[0].copy()
         com_drift = data.acom[0].copy()
         jac_com = pin.jacobianCenterOfMass(model, data, q, False).copy()
-
-        feet_jac = np.vstack([pin.getFrameJacobian(model, data, f, _LWA) for f in self._feet])
-        feet_drift = np.concatenate([_classical(model, data, f) for f in self._feet])
         palm_jac = [pin.getFrameJacobian(model, data, f, _LWA) for f in self._palms]
-        palm_pos = np.array([data.oMf[f].translation for f in self._palms])
-        palm_rot = np.array([data.oMf[f].rotation for f in self._palms])
-        palm_twist = np.array([j @ v for j in palm_jac])  # (2, 6) {W}
-        palm_drift = [_classical(model, data, f) for f in self._palms]
+        return _Kinematics(
+            mass_matrix=mass_matrix,
+            nle=nle,
+            com=com,
+            com_vel=com_vel,
+            com_drift=com_drift,
+            jac_com=jac_com,
+            feet_jac=np.vstack([pin.getFrameJacobian(model, data, f, _LWA) for f in self._feet]),
+            feet_drift=np.concatenate([_classical(model, data, f) for f in self._feet]),
+            feet_rot=np.array([data.oMf[f].rotation for f in self._feet]),
+            palm_jac=palm_jac,
+            palm_pos=np.array([data.oMf[f].translation for f in self._palms]),
+            palm_rot=np.array([data.oMf[f].rotation for f in self._palms]),
+            palm_twist=np.array([j @ v for j in palm_jac]),
+            palm_drift=[_classical(model, data, f) for f in self._palms],
+            base_rot=data.oMi[1].rotation,
+        )
 
-        # object estimate from the palms (the grasp of the reset)
+    def _object_estimate(self, kin: _Kinematics) -> _ObjectEstimate:
+        """The object's pose and twist from the palms' FK and the grasp of the reset."""
+        palm_pos, palm_twist = kin.palm_pos, kin.palm_twist
         estimates = [
             (p + r @ rel_p, r @ rel_r)
-            for p, r, (rel_p, rel_r) in zip(palm_pos, palm_rot, self._grasp, strict=True)
+            for p, r, (rel_p, rel_r) in zip(palm_pos, kin.palm_rot, self._grasp, strict=True)
         ]
-        obj_p = 0.5 * (estimates[0][0] + estimates[1][0])
+        position = 0.5 * (estimates[0][0] + estimates[1][0])
         half = pin.exp3(0.5 * pin.log3(estimates[0][1].T @ estimates[1][1]))
-        obj_r = estimates[0][1] @ half
-        omega = 0.5 * (palm_twist[0, 3:] + palm_twist[1, 3:])
-        obj_v = 0.5 * sum(
-            palm_twist[j, :3] + cross3(palm_twist[j, 3:], obj_p - palm_pos[j]) for j in range(2)
+        velocity = 0.5 * sum(
+            palm_twist[j, :3] + cross3(palm_twist[j, 3:], position - palm_pos[j]) for j in range(2)
+        )
+        return _ObjectEstimate(
+            position=position,
+            rotation=estimates[0][1] @ half,
+            velocity=velocity,
+            omega=0.5 * (palm_twist[0, 3:] + palm_twist[1, 3:]),
         )
 
-        # (6.93): the object's reference spatial acceleration
+    def _object_acceleration(self, reference: ObjectReference, obj: _ObjectEstimate):
+        """V̇_O^ref (6,) of (6.93), {W}."""
+        cfg = self.config
         acc_ref = reference.acceleration.copy()
-        acc_ref[:3] += cfg.kv_object * (reference.twist[:3] - obj_v) + cfg.kp_object * (
-            reference.position - obj_p
+        acc_ref[:3] += cfg.kv_object * (reference.twist[:3] - obj.velocity) + cfg.kp_object * (
+            reference.position - obj.position
         )
-        acc_ref[3:] += cfg.kv_object * (reference.twist[3:] - omega) + cfg.kp_object * pin.log3(
-            reference.rotation @ obj_r.T
+        acc_ref[3:] += cfg.kv_object * (reference.twist[3:] - obj.omega) + cfg.kp_object * pin.log3(
+            reference.rotation @ obj.rotation.T
         )
+        return acc_ref
 
-        # ---- motion optimisation (2) ----
-        nv = model.nv
-        dv = np.zeros(nv)
-        proj = np.eye(nv)
-
-        def level(jac, target):
-            nonlocal dv, proj
-            jp = jac @ proj
-            pinv = _pinv(jp)
-            dv = dv + pinv @ (target - jac @ dv)
-            proj = proj - pinv @ jp
-
-        level(feet_jac, -feet_drift)
-        base_rot = data.oMi[1].rotation
-        jac_base = np.zeros((3, nv))
-        jac_base[:, 3:6] = base_rot
-        omega_base = base_rot @ v[3:6]
-        balance = np.vstack([jac_com, jac_base])
-        balance_target = np.concatenate(
-            [
-                cfg.kp_com * (self._com0 - com) - cfg.kv_com * com_vel - com_drift,
-                cfg.kp_base * pin.log3(self._base_rot0 @ base_rot.T) - cfg.kv_base * omega_base,
-            ]
-        )
-        balance_target[2] = (
-            cfg.kp_com * (self._com0[2] - com[2]) - cfg.kv_com * com_vel[2] - com_drift[2]
-        )
-        level(balance, balance_target)
-        hand_target = []
-        for j in range(2):
-            arm = palm_pos[j] - obj_p
-            lin = acc_ref[:3] + cross3(acc_ref[3:], arm) + cross3(omega, cross3(omega, arm))
-            # loop closure: tangential drift of the palm from where the rigid object puts it
-            p_star = obj_p + obj_r @ self._grasp_palm_offset(j)
-            v_star = obj_v + cross3(omega, arm)
-            normal = palm_rot[j][:, 2]
-            tangential = np.eye(3) - np.outer(normal, normal)
-            lin = lin + tangential @ (
-                cfg.kp_loop * (p_star - palm_pos[j]) + cfg.kv_loop * (v_star - palm_twist[j, :3])
-            )
-            lin = lin - cfg.k_vel * np.outer(normal, normal) @ (palm_twist[j, :3] - v_star)
-            rot_star = obj_r @ self._grasp[j][1].T  # where the rigid object puts palm j
-            ang = (
-                acc_ref[3:]
-                + cfg.kp_loop * pin.log3(rot_star @ palm_rot[j].T)
-                + cfg.kv_loop * (omega - palm_twist[j, 3:])
-            )
-            hand_target.append(np.concatenate([lin, ang]) - palm_drift[j])
-        level(np.vstack(palm_jac), np.concatenate(hand_target))
+    def _motion(self, q, v, kin: _Kinematics, obj: _ObjectEstimate, acc_ref) -> np.ndarray:
+        """v̇ (34,) of the prioritised levels (2): feet, balance, palms, chest, damping."""
+        cfg = self.config
+        nv = self._pm.nv
+        tasks = _TaskHierarchy(nv)
+        tasks.add(kin.feet_jac, -kin.feet_drift)
+        tasks.add(*self._balance_task(v, kin))
+        tasks.add(np.vstack(kin.palm_jac), self._palm_targets(kin, obj, acc_ref))
         chest_jac = np.zeros((2, nv))
         chest_jac[[0, 1], self._chest] = 1.0
-        level(
+        tasks.add(
             chest_jac,
             cfg.kp_chest * (self._chest0 - q[self._chest + 1]) - cfg.kv_chest * v[self._chest],
         )
         joints = np.zeros((nv - 6, nv))
         joints[:, 6:] = np.eye(nv - 6)
-        level(joints, -cfg.k_damping * v[6:])
+        tasks.add(joints, -cfg.k_damping * v[6:])
+        return tasks.dv
 
-        # ---- force optimisation ----
-        if estimate_mass and cfg.object.reduced:
-            lifted = sum(palm_rot[j] @ reading.hand_wrench[j, :3] for j in range(2))[2]
-            alpha = self.dt / (cfg.mass_filter + self.dt)
-            self._mass += alpha * (lifted / GRAVITY - self._mass)
-        object_wrench = cfg.object.wrench(acc_ref, omega, obj_r, self._mass)
-        cmap = contact_map(obj_p, palm_pos, palm_rot)
+    def _balance_task(self, v, kin: _Kinematics) -> tuple[np.ndarray, np.ndarray]:
+        """Level 1: the CoM and base-orientation rows (6, 34) and their target (6,)."""
+        cfg = self.config
+        base_rot = kin.base_rot
+        jac_base = np.zeros((3, self._pm.nv))
+        jac_base[:, 3:6] = base_rot
+        omega_base = base_rot @ v[3:6]
+        target = np.concatenate(
+            [
+                cfg.kp_com * (self._com0 - kin.com) - cfg.kv_com * kin.com_vel - kin.com_drift,
+                cfg.kp_base * pin.log3(self._base_rot0 @ base_rot.T) - cfg.kv_base * omega_base,
+            ]
+        )
+        return np.vstack([kin.jac_com, jac_base]), target
+
+    def _palm_targets(self, kin: _Kinematics, obj: _ObjectEstimate, acc_ref) -> np.ndarray:
+        """Level 2 (12,): each palm with the rigid object (6.93), plus the loop-closure PD."""
+        cfg = self.config
+        omega = obj.omega
+        targets = []
+        for j in range(2):
+            palm_pos, palm_rot, palm_twist = kin.palm_pos[j], kin.palm_rot[j], kin.palm_twist[j]
+            arm = palm_pos - obj.position
+            lin = acc_ref[:3] + cross3(acc_ref[3:], arm) + cross3(omega, cross3(omega, arm))
+            # loop closure: tangential drift of the palm from where the rigid object puts it
+            p_star = obj.position + obj.rotation @ self._grasp_palm_offset(j)
+            v_star = obj.velocity + cross3(omega, arm)
+            normal = palm_rot[:, 2]
+            tangential = np.eye(3) - np.outer(normal, normal)
+            lin = lin + tangential @ (
+                cfg.kp_loop * (p_star - palm_pos) + cfg.kv_loop * (v_star - palm_twist[:3])
+            )
+            lin = lin - cfg.k_vel * np.outer(normal, normal) @ (palm_twist[:3] - v_star)
+            rot_star = obj.rotation @ self._grasp[j][1].T  # where the rigid object puts palm j
+            ang = (
+                acc_ref[3:]
+                + cfg.kp_loop * pin.log3(rot_star @ palm_rot.T)
+                + cfg.kv_loop * (omega - palm_twist[3:])
+            )
+            targets.append(np.concatenate([lin, ang]) - kin.palm_drift[j])
+        return np.concatenate(targets)
+
+    def _update_mass(self, hand_wrench, palm_rot) -> None:
+        """The reduced model's M̂_O: the F/T-measured lift through a first-order filter."""
+        lifted = sum(palm_rot[j] @ hand_wrench[j, :3] for j in range(2))[2]
+        alpha = self.dt / (self.config.mass_filter + self.dt)
+        self._mass += alpha * (lifted / GRAVITY - self._mass)
+
+    def _palm_wrenches(
+        self, hand_wrench, kin: _Kinematics, obj: _ObjectEstimate, acc_ref, squeeze_offset
+    ):
+        """F_O (6,) of (6.91)–(6.92) and the palm wrenches (12,) of the palm QP, {H_j}."""
+        cfg = self.config
+        object_wrench = cfg.object.wrench(acc_ref, obj.omega, obj.rotation, self._mass)
+        cmap = contact_map(obj.position, kin.palm_pos, kin.palm_rot)
         cmap_pinv = _pinv(cmap)
         p_null = np.eye(12) - cmap_pinv @ cmap  # onto N(C_cO)
-        measured = reading.hand_wrench.reshape(12)
+        measured = hand_wrench.reshape(12)
         squeeze = (
             self._squeeze * (1.0 + squeeze_offset / cfg.squeeze)
             if cfg.squeeze > 0
@@ -354,37 +449,28 @@ class ShakeController:
         palm_ref = cmap_pinv @ object_wrench + internal
         weight = np.array([1e3, 1e3, 1e3, 1e5, 1e5, 1e5])
         palm = self._palm_qp.solve(cmap, object_wrench, weight, palm_ref, 1.0)
+        return object_wrench, palm
 
+    def _torques(self, v, kin: _Kinematics, dv, palm) -> np.ndarray:
+        """τ (28,): the joint rows of (1) with the foot QP's sole wrenches."""
         palm_world = np.zeros(12)
         for j in range(2):
-            palm_world[6 * j : 6 * j + 3] = palm_rot[j] @ palm[6 * j : 6 * j + 3]
-            palm_world[6 * j + 3 : 6 * j + 6] = palm_rot[j] @ palm[6 * j + 3 : 6 * j + 6]
-        palm_jac_all = np.vstack(palm_jac)
-        rhs = mass_matrix @ dv + nle + palm_jac_all.T @ palm_world
+            palm_world[6 * j : 6 * j + 3] = kin.palm_rot[j] @ palm[6 * j : 6 * j + 3]
+            palm_world[6 * j + 3 : 6 * j + 6] = kin.palm_rot[j] @ palm[6 * j + 3 : 6 * j + 6]
+        palm_jac_all = np.vstack(kin.palm_jac)
+        rhs = kin.mass_matrix @ dv + kin.nle + palm_jac_all.T @ palm_world
         feet_rot = np.zeros((12, 12))
         for k in range(2):
-            r = data.oMf[self._feet[k]].rotation
+            r = kin.feet_rot[k]
             feet_rot[6 * k : 6 * k + 3, 6 * k : 6 * k + 3] = r
             feet_rot[6 * k + 3 : 6 * k + 6, 6 * k + 3 : 6 * k + 6] = r
-        base_map = feet_jac.T[:6] @ feet_rot  # (6, 12): local sole wrenches → base rows
+        base_map = kin.feet_jac.T[:6] @ feet_rot  # (6, 12): local sole wrenches → base rows
         if self._lambda is None:
             self._lambda = np.zeros(12)
-            self._lambda[[2, 8]] = 0.5 * (self.model.mass + cfg.object.mass) * GRAVITY
+            self._lambda[[2, 8]] = 0.5 * (self.model.mass + self.config.object.mass) * GRAVITY
         lam = self._foot_qp.solve(base_map, rhs[:6], np.full(6, 1e3), self._lambda, 1e-3)
         self._lambda = lam
-        tau = (rhs - feet_jac.T @ (feet_rot @ lam))[6:] + self._damping * v[6:]
-        self.last_estimate = (obj_p, obj_r, np.concatenate([obj_v, omega]))
-        return ControllerOutput(
-            tau=tau,
-            palm_wrench=palm.reshape(2, 6),
-            object_wrench=object_wrench,
-            object_position=obj_p,
-            object_rotation=obj_r,
-            object_twist=np.concatenate([obj_v, omega]),
-            com=com,
-            base_rotation=base_rot.copy(),
-            mass_estimate=self._mass,
-        )
+        return (rhs - kin.feet_jac.T @ (feet_rot @ lam))[6:] + self._damping * v[6:]
 
     @property
     def mass_estimate(self) -> float:
