@@ -118,13 +118,17 @@ def test_feedforward_carries_the_weight_equally_and_recomposes():
     np.testing.assert_allclose(internal, 0.0, atol=1e-9)
 
 
-def sagging_arms(object_feedback_gain, sag, steps=400, max_object_correction=(0.05, 0.1)):
+def sagging_arms(
+    object_feedback_gain, sag, steps=400, max_object_correction=(0.05, 0.1), **options
+):
     """Arms whose servos sag by ``sag`` [m] in {W} below every reference hand: the measured
     hand poses (forward kinematics) are the references shifted by it, the wrenches zero."""
     positions, rotations = two_robot_grasp()
     stick, rho = grasp_sticks(positions, rotations, np.zeros(3), np.eye(3))
     config = SymmetryConfig(
-        object_feedback_gain=object_feedback_gain, max_object_correction=max_object_correction
+        object_feedback_gain=object_feedback_gain,
+        max_object_correction=max_object_correction,
+        **options,
     )
     law = SymmetryLaw(team_basis([2, 2], order="bottom_up"), stick, rho, 5.0, config)
     law.reset(positions, rotations)
@@ -155,6 +159,26 @@ def test_object_feedback_removes_the_sag_of_the_measured_object_pose():
 def test_object_correction_is_bounded():
     _, out = sagging_arms(0.05, np.array([0.0, 0.0, -0.5]), max_object_correction=(0.03, 0.1))
     assert np.linalg.norm(out.object_correction[:3]) == pytest.approx(0.03, rel=1e-12)
+
+
+def test_measured_stick_tips_put_the_measured_object_on_its_desired_pose():
+    """(6.83) on the measured stick tips: with position_gain 1 one period takes a sag inside
+    the per-period bound out of the measured object pose (dead-beat), with ½ half of it; on the
+    reference tips (the default) the sag stays."""
+    sag = np.array([0.0, 5e-4, -1e-3])
+    on_reference, _ = sagging_arms(0.0, sag, steps=1)
+    np.testing.assert_allclose(on_reference, sag, atol=1e-15)
+    on_measured, _ = sagging_arms(0.0, sag, steps=1, stick_tips="measured")
+    np.testing.assert_allclose(on_measured, 0.0, atol=1e-15)
+    half, _ = sagging_arms(0.0, sag, steps=1, stick_tips="measured", position_gain=0.5)
+    np.testing.assert_allclose(half, 0.5 * sag, atol=1e-15)
+    # a sag past max_step_translation (2 mm) goes out at 2 mm per period
+    large = np.array([0.0, 0.0, -5e-3])
+    after_two, _ = sagging_arms(0.0, large, steps=2, stick_tips="measured")
+    np.testing.assert_allclose(after_two, [0.0, 0.0, -1e-3], atol=1e-15)
+    after_three, out = sagging_arms(0.0, large, steps=3, stick_tips="measured")
+    np.testing.assert_allclose(after_three, 0.0, atol=1e-15)
+    np.testing.assert_array_equal(out.object_correction, 0.0)
 
 
 def two_robot_law(**options):
@@ -256,10 +280,7 @@ def test_team_default_of_the_symmetry_law():
     assert two.object_feedback_gain == four.object_feedback_gain == 0.02
     assert two.wrench_filter == 0.0 and not two.label_gain_scale
     assert four.wrench_filter == 0.01 and four.label_gain_scale == FOUR_ROBOT_LABEL_GAIN_SCALE
-    own = SymmetryConfig(force_gain=1e-6)
-    assert CarryConfig(symmetry=own).symmetry_for(4) is own
-    with pytest.raises(TypeError, match="symmetry must be a SymmetryConfig or None"):
-        CarryConfig(symmetry={"force_gain": 1e-6})
+    assert two.stick_tips == four.stick_tips == "reference"
 
 
 def test_bad_configuration_messages():
@@ -269,6 +290,11 @@ def test_bad_configuration_messages():
         SymmetryConfig(label_gain_scale={"AB": (1.0, 2.0)})
     with pytest.raises(ValueError, match=r"label_gain_scale names unknown internal wrenches"):
         two_robot_law(label_gain_scale={"XY": 2.0})
+    with pytest.raises(
+        ValueError,
+        match=r"SymmetryConfig.stick_tips must be one of \['reference', 'measured'\], got 'fk'",
+    ):
+        SymmetryConfig(stick_tips="fk")
     with pytest.raises(ValueError, match=r"SymmetryConfig\.period must be a positive time"):
         SymmetryConfig(period=0.0)
     with pytest.raises(

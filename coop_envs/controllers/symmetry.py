@@ -13,7 +13,10 @@ One central law for the whole team (Fig. 6.16). Every control period:
    *measured* through the arms' forward kinematics enters as an integral: (6.83) on the measured
    stick tips, ``δX^A_meas = E^#ᵀ δX_O,meas``, accumulates into a correction ``c`` of the desired
    object pose, ``c ← c + k_O δX^A_meas`` per period (``object_feedback_gain`` k_O), so the
-   object settles where it is wanted despite the servos' sag under the load;
+   object settles where it is wanted despite the servos' sag under the load. With
+   ``stick_tips="measured"`` (6.83) compares the *measured* stick tips instead, as the chapter
+   prints it, and the object rows integrate the measured error at ``position_gain`` per period
+   (docs/experiments/stick_tips_6_83.md: both forms measured side by side);
 3. the force part (6.85): ``δX^AI_F = K_F ((F^AI)^des − F^AI)``;
 4. the hybrid law (6.86) with the selection S: by default the object's motion (the first six
    rows) under position control and every internal wrench under force control; ``S = 0`` is the
@@ -59,7 +62,10 @@ from coop_envs.spatial import (
     wrenches_to_point,
 )
 
-__all__ = ["SymmetryConfig", "SymmetryLaw", "SymmetryOutput", "grasp_sticks"]
+__all__ = ["STICK_TIPS", "SymmetryConfig", "SymmetryLaw", "SymmetryOutput", "grasp_sticks"]
+
+STICK_TIPS = ("reference", "measured")
+"""The sources of the stick tips compared with the desired object pose in (6.83)."""
 
 
 @dataclass(frozen=True)
@@ -77,8 +83,17 @@ class SymmetryConfig:
             One number, or three for the x, y, z rows in {W}.
         moment_gain: K_F for the internal *moment* rows [rad/(N·m) per control period]; one or
             three numbers.
-        position_gain: the fraction of the object pose error of the reference sticks corrected
-            per control period, in (0, 1]; 1 is (6.83) as printed (dead-beat on the reference).
+        position_gain: the fraction of the object pose error of the stick tips corrected per
+            control period, in (0, 1]; 1 is (6.83) as printed (dead-beat on the reference with
+            ``stick_tips="reference"``).
+        stick_tips: where the stick tips of (6.83) come from, one of :data:`STICK_TIPS`:
+            ``"reference"`` (default): the law's own reference hand poses, so that (6.83)
+            compares the reference object pose with the desired one and the measured pose
+            enters only through ``object_feedback_gain``; ``"measured"``: the hand poses
+            measured through the arms' forward kinematics, (6.83) with r_O, R_O measured as
+            the chapter prints it. The displacement (6.87) still moves the reference sticks, so
+            with ``"measured"`` the object rows integrate the measured error, ``position_gain``
+            per period (docs/experiments/stick_tips_6_83.md measures both).
         object_feedback_gain: k_O, the fraction of the object pose error *measured* through
             the hands' forward kinematics ((6.83) on the measured stick tips) added per control
             period to the correction c of the desired object pose, in [0, 1); 0 leaves the
@@ -108,6 +123,7 @@ class SymmetryConfig:
     force_gain: float | tuple[float, float, float] = (3e-6, 3e-6, 1e-7)
     moment_gain: float | tuple[float, float, float] = 2.5e-6
     position_gain: float = 1.0
+    stick_tips: str = "reference"
     object_feedback_gain: float = 0.0
     max_object_correction: tuple[float, float] = (0.05, 0.1)
     force_control: bool = True
@@ -146,6 +162,11 @@ class SymmetryConfig:
         if not 0.0 < self.position_gain <= 1.0:
             raise ValueError(
                 f"SymmetryConfig.position_gain must lie in (0, 1], got {self.position_gain}"
+            )
+        if self.stick_tips not in STICK_TIPS:
+            raise ValueError(
+                f"SymmetryConfig.stick_tips must be one of {list(STICK_TIPS)}, got "
+                f"{self.stick_tips!r}"
             )
         if not (math.isfinite(self.period) and self.period > 0.0):
             raise ValueError(
@@ -404,9 +425,13 @@ class SymmetryLaw:
             rot_des = so3_exp_many(correction[None, 3:])[0] @ rot_des
 
         tips, tip_rotations = self._tips(self._hand_positions, self._hand_rotations)
+        if cfg.stick_tips == "measured":
+            error_tips, error_rotations = measured_tips, measured_tip_rotations
+        else:
+            error_tips, error_rotations = tips, tip_rotations
         tip_error = np.empty((p, 6))  # (6.83) per stick tip, angular part in {W}
-        tip_error[:, :3] = r_des - tips
-        tip_error[:, 3:] = so3_log_many(rot_des @ np.transpose(tip_rotations, (0, 2, 1)))
+        tip_error[:, :3] = r_des - error_tips
+        tip_error[:, 3:] = so3_log_many(rot_des @ np.transpose(error_rotations, (0, 2, 1)))
         displacement_ai = self.basis.displacement_ai(cfg.position_gain * tip_error.ravel())
         internal_desired = self.internal_desired
         if internal_setpoint_offset is not None:
