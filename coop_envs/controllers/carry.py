@@ -25,8 +25,9 @@ heading turning with the path's tangent.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
-from typing import NamedTuple
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -72,6 +73,42 @@ FOUR_ROBOT_LABEL_GAIN_SCALE = {
     for label in ("(AB)(CD)", "AB", "CD", "12", "34", "56", "78")
 }
 """The four-humanoid team's factors on K_F per label (:meth:`CarryConfig.symmetry_for`)."""
+
+_SYMMETRY_FIELDS = tuple(f.name for f in fields(SymmetryConfig))
+_SYMMETRY_SET_BY_TEAM = {
+    "force_control": "controller ('position_only' is S = 0)",
+    "period": "the control period (walking.period)",
+}
+
+
+def _symmetry_changes(changes) -> dict[str, Any]:
+    """:attr:`CarryConfig.symmetry` checked: a copy of the mapping of field changes, whose
+    names are SymmetryConfig fields the team does not set and whose values SymmetryConfig
+    accepts."""
+    if isinstance(changes, SymmetryConfig):
+        raise TypeError(
+            "CarryConfig.symmetry takes the SymmetryConfig fields to change, as a mapping merged "
+            "onto the team default (CarryConfig.symmetry_for), e.g. symmetry={'force_gain': 1e-6}; "
+            "a whole SymmetryConfig would replace the team's object_feedback_gain and "
+            "four-humanoid gains"
+        )
+    if not isinstance(changes, Mapping):
+        raise TypeError(
+            "CarryConfig.symmetry must be a mapping of SymmetryConfig field changes or None (the "
+            f"team default), got {type(changes).__name__}"
+        )
+    unknown = sorted(set(changes) - set(_SYMMETRY_FIELDS))
+    if unknown:
+        raise ValueError(
+            f"CarryConfig.symmetry names no SymmetryConfig fields {unknown}; they are "
+            f"{list(_SYMMETRY_FIELDS)}"
+        )
+    for name, setter in _SYMMETRY_SET_BY_TEAM.items():
+        if name in changes:
+            raise ValueError(f"CarryConfig.symmetry cannot set {name!r}: {setter} sets it")
+    changes = dict(changes)
+    SymmetryConfig(**changes)  # the values' own checks, before any team is built
+    return changes
 
 
 class RobotReading(NamedTuple):
@@ -128,9 +165,14 @@ class CarryConfig:
             :data:`~coop_envs.cooperation.path.PATH_KINDS`: ``"straight"`` (along +x),
             ``"arc"`` (of ``radius`` [m], positive turns left) or ``"waypoints"`` (``waypoints``:
             ``(x, y, ψ)`` rows in the initial object frame, joined smoothly).
-        symmetry: gains of the symmetry-type law (``force_control`` is overridden by
-            ``controller``, ``period`` by the control period); None (default) takes the
-            team's default, :meth:`symmetry_for`.
+        symmetry: changes to the symmetry-type law's team default, a mapping from
+            :class:`~coop_envs.controllers.symmetry.SymmetryConfig` field names to values,
+            merged onto it by :meth:`symmetry_for` (e.g. ``{"force_gain": 1e-6}`` keeps the
+            team's ``object_feedback_gain`` and four-humanoid gains); None (default): the team
+            default. A field given replaces the default's whole value: a mapping field
+            (``label_gain_scale``, ``internal_setpoint``) is not merged key by key.
+            ``force_control`` and ``period`` are not accepted: ``controller`` and the control
+            period set them.
         walking: each robot's walking controller. Default without the null-space posture
             regulariser: the hand tasks fix the arms, and the regulariser's pull leaks through
             the damped null space into the hands (measured: with weight 0.1, toward either the
@@ -178,7 +220,7 @@ class CarryConfig:
     path: str = "straight"
     radius: float = 3.0
     waypoints: tuple = ()
-    symmetry: SymmetryConfig | None = None
+    symmetry: Mapping[str, Any] | None = None
     walking: WalkingControllerConfig = field(
         default_factory=lambda: WalkingControllerConfig(posture_weight=0.0)
     )
@@ -202,11 +244,8 @@ class CarryConfig:
             )
         if not (math.isfinite(self.speed) and abs(self.speed) <= 0.5):
             raise ValueError(f"speed must be a finite |v| ≤ 0.5 m/s, got {self.speed}")
-        if self.symmetry is not None and not isinstance(self.symmetry, SymmetryConfig):
-            raise TypeError(
-                f"symmetry must be a SymmetryConfig or None (the team default), got "
-                f"{type(self.symmetry).__name__}"
-            )
+        if self.symmetry is not None:
+            object.__setattr__(self, "symmetry", _symmetry_changes(self.symmetry))
         if self.footsteps not in ("path", "planner"):
             raise ValueError(f"footsteps must be 'path' or 'planner', got {self.footsteps!r}")
         if not (math.isfinite(self.start_time) and self.start_time >= 0.0):
@@ -227,20 +266,20 @@ class CarryConfig:
         self.make_path()  # checks radius / waypoints
 
     def symmetry_for(self, n_robots: int) -> SymmetryConfig:
-        """The symmetry-type law's configuration for a team of ``n_robots``: :attr:`symmetry`
-        when given, else the default. Every team: the object pose measured through the hands'
-        forward kinematics in the loop (``object_feedback_gain`` 0.02 per period, 4 s⁻¹ at
-        5 ms; docs/design.md, "The object pose in the loop"). Four humanoids also: the F/T
-        low-pass at 10 ms and the lateral (y) force gains raised ×3 on (AB)(CD) and ×4 on
-        every other label (docs/design.md, "Four humanoids: the levers measured")."""
-        if self.symmetry is not None:
-            return self.symmetry
+        """The symmetry-type law's configuration for a team of ``n_robots``: the team default
+        with the changes of :attr:`symmetry` merged onto it. The team default, every team:
+        the object pose measured through the hands' forward kinematics in the loop
+        (``object_feedback_gain`` 0.02 per period, 4 s⁻¹ at 5 ms; docs/design.md, "The object
+        pose in the loop"). Four humanoids also: the F/T low-pass at 10 ms and the lateral (y)
+        force gains raised ×3 on (AB)(CD) and ×4 on every other label (docs/design.md, "Four
+        humanoids: the levers measured")."""
         four = (
             {"wrench_filter": 0.01, "label_gain_scale": FOUR_ROBOT_LABEL_GAIN_SCALE}
             if n_robots == 4
             else {}
         )
-        return SymmetryConfig(object_feedback_gain=0.02, **four)
+        default = SymmetryConfig(object_feedback_gain=0.02, **four)
+        return default if not self.symmetry else replace(default, **self.symmetry)
 
     def make_path(self):
         """The object's reference path (:func:`~coop_envs.cooperation.path.make_path`)."""
