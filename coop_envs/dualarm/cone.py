@@ -15,6 +15,13 @@ at the rectangle's centre and in the contact frame (z the normal, into the body 
     τ_max = +μ(X + Y) f_z − |Y f_x + μ τ_x| − |X f_y + μ τ_y|.
 
 Expanding the absolute values gives the 16 rows of :func:`rectangle_cwc`, ``A w ≤ 0``.
+
+**Which μ.** Those rows bound each corner force by a pyramid of μ on each tangent axis, whose
+corners reach ‖f_t‖ = √2 μ f_z, while MuJoCo simulates the Coulomb (elliptic) cone
+‖f_t‖ ≤ μ f_z (``dualarm/scene.py``). The QPs therefore build the cone with
+:func:`inscribed_pyramid`, μ/√2 per axis: a force inside that pyramid is inside the Coulomb
+cone of μ whatever the directions of the tangent axes, so every wrench the QP plans is one
+the simulated corners can transmit (docs/dualarm.md "Friction cone: the inscribed pyramid").
 ``tests/test_dualarm_cone.py`` checks them against wrenches of random corner forces inside the
 pyramids (every such wrench must satisfy all rows).
 """
@@ -25,7 +32,17 @@ import math
 
 import numpy as np
 
-__all__ = ["friction_margin", "rectangle_cwc"]
+__all__ = ["friction_margin", "inscribed_pyramid", "rectangle_cwc"]
+
+
+def inscribed_pyramid(mu: float) -> float:
+    """μ/√2: the per-axis friction of the largest pyramid inside the Coulomb cone of ``mu``.
+
+    ``|f_x|, |f_y| ≤ (μ/√2) f_z`` gives ``‖f_t‖ ≤ μ f_z`` (module doc, "Which μ").
+    """
+    if not (math.isfinite(mu) and mu > 0):
+        raise ValueError(f"mu must be a positive finite number, got {mu}")
+    return mu / math.sqrt(2.0)
 
 
 def rectangle_cwc(mu: float, half_x: float, half_y: float) -> np.ndarray:

@@ -11,6 +11,10 @@ with F_O the wrench the object dynamics (6.91)–(6.92) demands and
 N(C_cO). With a zero squeeze the cones alone add the internal force friction needs, so the
 contacts sit on the cone boundary; the squeeze is the margin (docs/dualarm.md).
 
+Both QPs build A_cwc for the pyramid inscribed in the Coulomb cone of the μ they are given
+(μ/√2 per axis, :func:`~coop_envs.dualarm.cone.inscribed_pyramid`), so the corner forces they
+plan lie inside the elliptic cone MuJoCo simulates, whatever the tangent axes.
+
 **Feet** (the balance part of Fig. 6.31): the ground wrenches ``λ`` (12,) at the sole centres,
 each in its sole frame, must balance the floating base, ``B λ = b`` with ``B`` the base rows of
 ``J_feetᵀ`` (world-axes wrenches) and ``b`` the base rows of ``M a + h + J_Hᵀ F_H``:
@@ -29,7 +33,7 @@ from __future__ import annotations
 import daqp
 import numpy as np
 
-from coop_envs.dualarm.cone import rectangle_cwc
+from coop_envs.dualarm.cone import inscribed_pyramid, rectangle_cwc
 
 __all__ = ["ContactWrenchQP", "WrenchQPError"]
 
@@ -42,13 +46,14 @@ class ContactWrenchQP:
     """``min ½ ‖A x − b‖²_W + ½ w ‖x − x_ref‖²`` over two 6D contact wrenches in their cones.
 
     Args:
-        mu: friction coefficient the controller assumes.
+        mu: the Coulomb friction coefficient the controller assumes (the QP bounds the corner
+            forces by its inscribed pyramid, μ/√2 per axis).
         half_x, half_y: contact rectangle half sizes [m].
         min_normal: f_min [N], the least normal force of a contact.
     """
 
     def __init__(self, mu: float, half_x: float, half_y: float, min_normal: float) -> None:
-        cone = rectangle_cwc(mu, half_x, half_y)  # (16, 6)
+        cone = rectangle_cwc(inscribed_pyramid(mu), half_x, half_y)  # (16, 6)
         n = cone.shape[0]
         self._a = np.zeros((2 * n + 2, 12))
         self._a[:n, :6] = cone
