@@ -1,7 +1,8 @@
-"""CarryCore: baselines.evaluate.run_carry is the core with no residual (its series, stop rule
-and metrics are the core's own records), and a zero action through the environment's decision
-steps reproduces it bit for bit."""
+"""CarryCore: its records against independent measurements (the grasp welds' constraint forces,
+the applied push and mass), and a zero action through the environment's decision steps
+reproduces the analytic baseline (baselines.evaluate.run_carry) bit for bit."""
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -20,42 +21,79 @@ def baseline():
     return run_carry(duration=DURATION, seed=3, record=True)
 
 
-@pytest.mark.parametrize("controller", ["position_only", "leader_follower"])
-def test_other_controllers_reproduce_run_carry(controller):
-    reference = run_carry(controller=controller, duration=0.1, seed=1, record=True)
-    config = EnvConfig(controller=controller, decision_period=0.005, max_cycles=20, settle_time=0)
-    core = CarryCore(config)
+def _weld_wrenches(core) -> np.ndarray:
+    """(p, 6) each grasp weld's wrench on the object at its origin, in {W} [N, N·m], from
+    MuJoCo's constraint solver: the weld rows of J^T f on the object's free joint (force in
+    {W}, torque in the body frame)."""
+    model, data = core.model, core.data
+    if mujoco.mj_isSparse(model):
+        jacobian = np.zeros((data.nefc, model.nv))
+        mujoco.mju_sparse2dense(
+            jacobian, data.efc_J, data.efc_J_rownnz, data.efc_J_rowadr, data.efc_J_colind
+        )
+    else:
+        jacobian = data.efc_J.reshape(data.nefc, model.nv)
+    start = model.body_dofadr[core.object_body]
+    rotation = data.xmat[core.object_body].reshape(3, 3)
+    wrenches = []
+    for weld in core.scene.welds.ravel():
+        rows = (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == weld)
+        q = jacobian[rows, start : start + 6].T @ data.efc_force[rows]
+        wrenches.append(np.concatenate([q[:3], rotation @ q[3:]]))
+    return np.array(wrenches)
+
+
+@pytest.mark.parametrize("controller", ["symmetry", "leader_follower"])
+def test_recorded_internal_wrench_is_the_welds_internal_wrench(controller):
+    """The F^I a period records comes from the wrist F/T sensors (the hand's weight removed,
+    averaged over the substeps, mapped to O with the true poses (6.38), split (6.65)); the
+    same split of the grasp welds' constraint forces is an independent measurement of it.
+    Once the grasp has settled, standing, the two agree: measured on 6ca4784 over
+    0.75–1.0 s, force 1.6 / 2.9 N and moment 0.20 / 0.37 N·m (symmetry / leader–follower,
+    whose internal forces reach 90 N). A transposed rotation, a flipped sign, swapped hands
+    or the sites taken for the point O in the mapping fail here (each tried: 5–187 N or
+    N·m off)."""
+    config = EnvConfig(controller=controller, push_force=0.0, settle_time=0)
+    core = CarryCore(config, duration=1.0)
     core.reset(np.random.default_rng(1))
-    internal = []
-    for _ in range(20):  # run_carry stops at the first fall
-        record = core.control_step(None)
-        internal.append(record.internal)
-        if record.fell.any():
-            break
-    assert bool(record.fell.any()) == reference["fell"]
-    assert core.time == pytest.approx(reference["sim_s"])
-    np.testing.assert_array_equal(np.array(internal), reference["series"]["internal"])
+    force = moment = largest = 0.0
+    for _ in range(200):  # 1 s
+        record = core.control_step()
+        if record.time <= 0.75:
+            continue
+        _, welds = core.basis.split(_weld_wrenches(core).ravel())
+        error = (record.internal - welds).reshape(-1, 6)
+        force = max(force, np.abs(error[:, :3]).max())
+        moment = max(moment, np.abs(error[:, 3:]).max())
+        largest = max(largest, np.abs(welds.reshape(-1, 6)[:, :3]).max())
+    assert force < 4.0 and moment < 0.6, (force, moment)
+    assert largest > (50.0 if controller == "leader_follower" else 0.5)
 
 
-def test_control_step_reproduces_run_carry(baseline):
-    # the push is drawn over the episode: settle_time 0.3 s and 40 decisions of 5 ms = DURATION
-    core = CarryCore(EnvConfig(decision_period=0.005, max_cycles=40))
+def test_the_drawn_push_and_mass_reach_the_physics():
+    """The seed's push acts on the object for push_duration, in the drawn direction, inside
+    the episode's middle third; the drawn mass is the model's."""
+    config = EnvConfig(decision_period=0.005, max_cycles=40)
+    core = CarryCore(config)
+    assert core.duration == DURATION  # settle_time 0.3 s and 40 decisions of 5 ms
     core.reset(np.random.default_rng(3))
-    objects, internal, margins = [], [], []
-    for _ in range(100):
-        record = core.control_step(None)
-        objects.append(core.data.xpos[core.object_body].copy())
-        internal.append(record.internal)
-        margins.append(record.margins)
-    series = baseline["series"]
-    np.testing.assert_array_equal(np.array(objects), series["object"])
-    np.testing.assert_array_equal(np.array(internal), series["internal"])
-    settled = np.array(margins)[60:]  # run_carry counts the margin from 0.3 s (60 periods)
-    assert np.nanmin(settled, axis=0) == pytest.approx(
-        [m["zmp_margin_min_m"] for m in baseline["robots_metrics"]], abs=0.0
-    )
-    assert core.perturbation.push_time == baseline["push"]["time_s"]
-    assert core.nominal_mass * core.perturbation.mass_factor == baseline["object_mass_kg"]
+    push = core.perturbation
+    assert DURATION / 3 <= push.push_time <= 2 * DURATION / 3
+    assert 0.9 <= push.mass_factor <= 1.1
+    mass = core.model.body_mass[core.object_body]
+    assert mass == core.nominal_mass * push.mass_factor
+    pushed = []
+    for k in range(100):
+        core.control_step()
+        applied = core.data.xfrc_applied[core.object_body]
+        if np.any(applied):
+            pushed.append(k * config.control_period)
+            np.testing.assert_allclose(
+                applied[:3], 20.0 * np.array([np.cos(push.push_angle), np.sin(push.push_angle), 0])
+            )
+            assert not np.any(applied[3:])
+    assert len(pushed) == 20  # 0.1 s of 5 ms periods
+    assert pushed[0] == pytest.approx(np.ceil(push.push_time / 0.005) * 0.005)
 
 
 def test_zero_action_env_reproduces_run_carry(baseline):
