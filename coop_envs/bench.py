@@ -2,7 +2,7 @@
 
 ::
 
-    python -m coop_envs.bench [--robots 2 4] [--teams 1 4 16 32 64] [--threads 1]
+    python -m coop_envs.bench [--robots 2 4] [--teams 1 8 32] [--threads 1]
         [--steps 100] [--decision-period 0.02] [--seed 0] [--json PATH]
         [--against REF [--repeats 3]]
 
@@ -21,11 +21,13 @@ controllers start; an episode that ends is reset, the reset not timed) and print
 * the cost of one simulated humanoid-second against Gymnasium's ``Humanoid-v5`` measured in the
   same run (zero actions; skipped with a note when Gymnasium's MuJoCo environments do not
   import, e.g. without ``imageio``);
-* the per-component profile of the step: physics (``mj_step`` and the sensor read-out of each
-  substep), the controller (split into the walking controllers' estimation, footstep planner,
-  preview control, IK, inverse dynamics, balance feedback, and the rest: the team law), the
-  metrics, the observation and the reward; ``other`` is the batch's own share (with threads,
-  shares of CPU time).
+* the per-component profile of the step, as shares of the step and as µs per robot per
+  control period (so that a phase amortised across the batch shows as a smaller figure at a
+  larger B; ``--teams 1 8 32`` gives the table the speed work is judged by): physics
+  (``mj_step`` and the sensor read-out of each substep), the controller (split into the
+  walking controllers' estimation, footstep planner, preview control, IK, inverse dynamics,
+  balance feedback, and the rest: the team law), the metrics, the observation and the reward;
+  ``other`` is the batch's own share (with threads, shares of CPU time).
 
 ``--against REF`` measures a git commit of this repository side by side with the working tree,
 in one run: REF is exported (``git archive``) into a temporary folder, and both versions run
@@ -192,6 +194,9 @@ def benchmark(
         "wall_s_per_humanoid_s": wall / (sim_time * n_robots),
         "profile_s": components,
         "profile_fraction": {k: v / basis for k, v in components.items()},
+        "profile_us_per_robot_period": {
+            k: 1e6 * v / (periods * n_robots) for k, v in components.items()
+        },
     }
 
 
@@ -221,6 +226,18 @@ def _table(results: list[dict], humanoid: float | None) -> str:
     for name in names:
         cells = " | ".join(f"{100 * r['profile_fraction'][name]:.1f}" for r in results)
         lines.append(f"| {name} | {cells} |")
+    lines += [
+        "",
+        "| phase [µs per robot per control period] | "
+        + " | ".join(f"{r['robots']} robots, B={r['teams']}" for r in results)
+        + " |",
+        "|---|" + "---|" * len(results),
+    ]
+    for name in names:
+        cells = " | ".join(f"{r['profile_us_per_robot_period'][name]:.0f}" for r in results)
+        lines.append(f"| {name} | {cells} |")
+    total = " | ".join(f"{sum(r['profile_us_per_robot_period'].values()):.0f}" for r in results)
+    lines.append(f"| all | {total} |")
     return "\n".join(lines)
 
 
@@ -337,7 +354,11 @@ def main(argv: list[str] | None = None) -> int:
         print(_table(result, humanoid))
         if humanoid is None:
             print("\nHumanoid-v5 not measured: Gymnasium's MuJoCo environments do not import here")
-        print("\ntargets (one core): real-time factor ≥ 10 for two humanoids, step / bare ≤ 1.5")
+        print(
+            '\ntargets (docs/design.md, "Speed"): at B = 32, step / bare substeps ≤ 2 and a '
+            "humanoid-second ≤ 3× Humanoid-v5's, two and four humanoids; a phase amortised by "
+            "the batch shows as fewer µs per robot-period at larger B"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
     return 0

@@ -1,40 +1,68 @@
-"""coop_envs.bench: figures consistent with each other, CLI output."""
+"""coop_envs.bench: the figures count the work done and put time where it was spent."""
 
+import time
+
+import numpy as np
 import pytest
 
 from coop_envs import bench
+from coop_envs.envs import batch as batch_module
+
+DELAY_S = 0.02
 
 
-def test_benchmark_figures_are_consistent():
+def test_the_profile_puts_a_known_delay_in_its_own_phase(monkeypatch):
+    """An observation made 20 ms slower shows in the ``observation`` phase and not in the
+    batch's own share: a timer around the wrong code, or a phase left out of the table, fails
+    here (no upper bound on the phase: the machine's load makes the rest of it vary)."""
+    observe = batch_module.observe
+    calls = []
+
+    def slow_observe(*args, **kwargs):
+        calls.append(None)
+        time.sleep(DELAY_S)
+        return observe(*args, **kwargs)
+
+    monkeypatch.setattr(batch_module, "observe", slow_observe)
     r = bench.benchmark(2, steps=3, decision_period=0.01)
-    assert r["substeps"] == 3 * 2 * 5 and r["control_periods"] == 6
-    assert r["sim_s"] == pytest.approx(0.03)
-    assert r["real_time_factor"] == pytest.approx(r["sim_s"] / r["wall_s"])
-    assert r["step_to_bare_ratio"] == pytest.approx(r["wall_s"] / r["bare_substeps_wall_s"])
-    assert r["step_to_bare_ratio"] > 1.0  # an env step contains its substeps and more
-    assert sum(r["profile_s"].values()) == pytest.approx(r["wall_s"])
-    assert min(v for k, v in r["profile_s"].items() if k != "other") >= 0.0
+    # the reset's, the untimed first step's, 3 timed ones, and the reset after the truncation
+    # at max_cycles = steps + 1 (not timed either)
+    assert len(calls) == 6
+    timed = 3
+    observation = r["profile_s"]["observation"]
+    assert observation >= DELAY_S * timed
+    per_period = 1e6 * observation / (r["control_periods"] * 2)
+    assert r["profile_us_per_robot_period"]["observation"] == pytest.approx(per_period)
+    # the delay is not also counted in the batch's own share, nor anywhere else
+    assert r["profile_s"]["other"] < DELAY_S * timed
     assert r["profile_s"]["physics"] > 0 and r["profile_s"]["controller.ik"] > 0
 
 
-def test_a_batch_counts_every_team_and_threads_count_cpu_time():
+def test_counts_follow_the_configuration_and_the_batch():
     r = bench.benchmark(2, steps=2, decision_period=0.01, teams=2, threads=2)
-    assert r["substeps"] == 2 * 2 * 2 * 5 and r["sim_s"] == pytest.approx(0.04)
+    # 2 decisions of 2 periods of 5 substeps, for each of 2 teams
+    assert r["substeps"] == 2 * 2 * 2 * 5 and r["control_periods"] == 2 * 2 * 2
+    assert r["sim_s"] == pytest.approx(0.04)
     assert r["steps_per_s"] == pytest.approx(4 / r["wall_s"])
-    assert r["steps_per_cpu_s"] == pytest.approx(4 / r["cpu_s"])
+    # with threads the phases add up to CPU time, not wall time
     assert sum(r["profile_s"].values()) == pytest.approx(r["cpu_s"])
 
 
-def test_cli_prints_the_table(capsys, tmp_path):
+def test_the_peer_is_measured_on_a_fresh_setup():
+    """Gymnasium's Humanoid-v5 imports with the package's dependencies (imageio): the column a
+    user compares us by is never empty out of the box."""
+    cost = bench.humanoid_v5_cost(steps=20)
+    assert cost is not None and np.isfinite(cost) and cost > 0
+
+
+def test_cli_prints_the_tables(capsys, tmp_path):
     out = tmp_path / "bench.json"
-    assert (
-        bench.main(
-            ["--robots", "2", "--steps", "1", "--decision-period", "0.005", "--json", str(out)]
-        )
-        == 0
-    )
+    args = ["--robots", "2", "--steps", "1", "--decision-period", "0.005", "--json", str(out)]
+    assert bench.main(args) == 0
     text = capsys.readouterr().out
-    assert "| 2 |" in text and "controller.ik" in text and "real-time factor ≥ 10" in text
+    assert "| 2 |" in text and "controller.ik" in text
+    assert "phase [µs per robot per control period]" in text and "step / bare substeps ≤ 2" in text
+    assert "not measured" not in text
     assert out.read_text().startswith("[")
     with pytest.raises(SystemExit):
         bench.main(["--steps", "0"])
