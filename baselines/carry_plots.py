@@ -1,4 +1,9 @@
-"""Plots of the carrying runs, in the layouts of the chapter's Figs. 6.25 and 6.28."""
+"""Plots of the carrying runs, in the layouts of the chapter's Figs. 6.25 and 6.28.
+
+The time-series plots shade the grasp settle (:data:`~coop_envs.envs.episode.SETTLE_S`, the
+samples the metrics skip: the welds pull the hands onto the object) and scale their y-axes to
+the data after it (:func:`baselines.plots.settled_limits`).
+"""
 
 from __future__ import annotations
 
@@ -10,9 +15,22 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from baselines.plots import scale_to_settled, shade_settle
+from coop_envs.envs.episode import SETTLE_S
 from coop_envs.sim.scene import robot_colour
 
-__all__ = ["plot_internal_wrench", "plot_object_path", "plot_run", "plot_top_view", "plot_zmp_x"]
+__all__ = [
+    "internal_wrench_figure",
+    "object_path_figure",
+    "plot_internal_wrench",
+    "plot_object_path",
+    "plot_run",
+    "plot_top_view",
+    "plot_zmp_x",
+    "zmp_x_figure",
+]
+
+_SETTLE_LABEL = "grasp settle"
 
 _COMPONENTS = ("f_x [N]", "f_y [N]", "f_z [N]", "m_x [N·m]", "m_y [N·m]", "m_z [N·m]")
 
@@ -22,13 +40,22 @@ def _between_robots_label(labels) -> str:
     return "AB" if "AB" in labels else labels[0]
 
 
-def plot_internal_wrench(runs: dict, path: str | Path, label: str | None = None) -> Path:
+def _save(fig, path: str | Path, dpi: int = 80) -> Path:
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def internal_wrench_figure(runs: dict, label: str | None = None):
     """Fig. 6.25: the six components of one internal wrench over time, one line per run.
 
     Args:
         runs: ``{name: result}`` of :func:`baselines.evaluate.run_carry` with ``record=True``.
+        label: the internal wrench; default AB (or the coarsest one of a bigger team).
     """
     fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True)
+    shown = [[] for _ in range(6)]  # per component: (t, values) of every run
     for name, result in runs.items():
         labels = result["internal_labels"]
         chosen = label or _between_robots_label(labels)
@@ -37,20 +64,25 @@ def plot_internal_wrench(runs: dict, path: str | Path, label: str | None = None)
         wrench = result["series"]["internal"][:, 6 * j : 6 * j + 6]
         for c, ax in enumerate(axes.flat):
             ax.plot(t, wrench[:, c], lw=0.8, label=name)
+            shown[c].append((t, wrench[:, c]))
     for c, ax in enumerate(axes.flat):
+        shade_settle(ax, SETTLE_S, _SETTLE_LABEL)
+        scale_to_settled(ax, shown[c], SETTLE_S)
         ax.set_title(f"F^I_{chosen}: {_COMPONENTS[c]}", fontsize=9)
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("t [s]")
     axes[0, 0].legend(fontsize=8)
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def plot_zmp_x(runs: dict, path: str | Path, robot: int = 0) -> Path:
+def plot_internal_wrench(runs: dict, path: str | Path, label: str | None = None) -> Path:
+    """Write :func:`internal_wrench_figure` to ``path``; return it."""
+    return _save(internal_wrench_figure(runs, label), path)
+
+
+def zmp_x_figure(runs: dict, robot: int = 0):
     """Fig. 6.28: one robot's measured ZMP x with its support polygon's x bounds, per run."""
     fig, axes = plt.subplots(len(runs), 1, figsize=(8, 2.6 * len(runs)), squeeze=False)
     for ax, (name, result) in zip(axes[:, 0], runs.items(), strict=True):
@@ -65,6 +97,9 @@ def plot_zmp_x(runs: dict, path: str | Path, robot: int = 0) -> Path:
             step="mid",
         )
         ax.plot(t, s["zmp"][:, robot, 0], lw=0.8, label="ZMP x (ankle F/T)")
+        shade_settle(ax, SETTLE_S, _SETTLE_LABEL)
+        shown = (s["zmp"][:, robot, 0], *s["zmp_bounds_x"][:, robot].T)
+        scale_to_settled(ax, [(t, v) for v in shown], SETTLE_S)
         fell = result["robots_metrics"][robot]["time_of_fall_s"]
         title = f"{name}: robot {'ABCD'[robot]}"
         if fell is not None:
@@ -76,33 +111,41 @@ def plot_zmp_x(runs: dict, path: str | Path, robot: int = 0) -> Path:
         ax.legend(fontsize=7, loc="upper left")
     axes[-1, 0].set_xlabel("t [s]")
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def plot_object_path(runs: dict, path: str | Path) -> Path:
+def plot_zmp_x(runs: dict, path: str | Path, robot: int = 0) -> Path:
+    """Write :func:`zmp_x_figure` to ``path``; return it."""
+    return _save(zmp_x_figure(runs, robot), path)
+
+
+def object_path_figure(runs: dict):
     """The object's x and y against the reference, per run."""
     fig, axes = plt.subplots(1, 2, figsize=(9, 3))
+    shown = [[], []]
     for name, result in runs.items():
         s = result["series"]
-        axes[0].plot(s["t"], s["object"][:, 0], lw=0.9, label=name)
-        axes[1].plot(s["t"], s["object"][:, 1], lw=0.9, label=name)
+        for axis in (0, 1):
+            axes[axis].plot(s["t"], s["object"][:, axis], lw=0.9, label=name)
+            shown[axis].append((s["t"], s["object"][:, axis]))
     first = next(iter(runs.values()))["series"]
     axes[0].plot(first["t"], first["object_ref"][:, 0], "k--", lw=0.8, label="reference")
     axes[1].plot(first["t"], first["object_ref"][:, 1], "k--", lw=0.8)
     axes[0].set_ylabel("object x [m]")
     axes[1].set_ylabel("object y [m]")
-    for ax in axes:
+    for axis, ax in enumerate(axes):
+        shade_settle(ax, SETTLE_S, _SETTLE_LABEL)
+        scale_to_settled(ax, [*shown[axis], (first["t"], first["object_ref"][:, axis])], SETTLE_S)
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return fig
+
+
+def plot_object_path(runs: dict, path: str | Path) -> Path:
+    """Write :func:`object_path_figure` to ``path``; return it."""
+    return _save(object_path_figure(runs), path)
 
 
 def plot_top_view(result: dict, path: str | Path, sole=(0.23, 0.13)) -> Path:
@@ -137,10 +180,7 @@ def plot_top_view(result: dict, path: str | Path, sole=(0.23, 0.13)) -> Path:
     ax.legend(fontsize=7, loc="best")
     ax.set_title(f"{result['controller']}, {result['robots']} humanoids", fontsize=9)
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(fig, path, dpi=90)
 
 
 def plot_run(result: dict, directory: str | Path) -> list[Path]:
