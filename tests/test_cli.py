@@ -1,12 +1,12 @@
-"""The command line: `coop-envs report` (every case study agrees), `coop-envs demo`, and the
-commands delegated to the modules (`coop-envs train`, `bench`, ...)."""
+"""The command line: `coop-envs report` (every case study agrees), `coop-envs demo`, the
+commands delegated to the modules (`coop-envs baseline`, `train`, ...) and the deprecated names."""
 
 import json
 
 import pytest
 
 from coop_envs.case_studies import compute_case_studies
-from coop_envs.cli import DELEGATED, main
+from coop_envs.cli import DELEGATED, DEPRECATED, LOCAL, main
 
 
 def test_every_case_study_agrees_with_the_chapter():
@@ -38,25 +38,43 @@ def test_demo_command_writes_metrics_and_plots(tmp_path, capsys):
     ]
 
 
-def test_help_lists_every_command(capsys):
+def test_help_gives_every_command_one_line(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["--help"])
     assert exit_info.value.code == 0
-    out = capsys.readouterr().out
-    for command in ("demo", "report", *DELEGATED):
-        assert command in out
+    lines = capsys.readouterr().out.splitlines()
+    for command, text in [*LOCAL.items(), *((c, h) for c, (_, h) in DELEGATED.items())]:
+        assert f"  {command:<16} {text}" in lines
+    assert max(map(len, lines)) <= 80  # a terminal's width
     assert set(DELEGATED) == {
+        "baseline",
+        "evaluate-policy",
         "train",
-        "evaluate",
         "constant",
         "walk",
         "walk-sweep",
-        "carry",
         "bench",
         "soak",
         "sensitivity",
         "shake",
     }
+
+
+def test_the_analytic_baseline_and_a_trained_policy_have_their_own_commands():
+    assert DELEGATED["baseline"][0] == "baselines.evaluate"
+    assert DELEGATED["evaluate-policy"][0] == "training.evaluate"
+
+
+@pytest.mark.parametrize(("old", "new"), sorted(DEPRECATED.items()))
+def test_deprecated_names_run_the_new_command_with_a_note(old, new, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([old, "--help"])
+    assert exit_info.value.code == 0
+    captured = capsys.readouterr()
+    assert f"usage: python -m {DELEGATED[new][0]}" in captured.out
+    assert f"coop-envs {old} is deprecated and will be removed: it is now coop-envs {new}" in (
+        captured.err
+    )
 
 
 @pytest.mark.parametrize("command", sorted(DELEGATED))
