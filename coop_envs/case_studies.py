@@ -27,6 +27,7 @@ from coop_envs.grasp import (
     first_order_form_closure,
     second_order_form_closure,
 )
+from coop_envs.spatial import GRAVITY
 
 __all__ = ["CaseStudy", "compute_case_studies", "run_report"]
 
@@ -213,7 +214,7 @@ def _load_sharing() -> CaseStudy:
     weights = np.array([0.7, 0.3])
     inverse = load_sharing_inverse(weights)
     e = sum_matrix(2)
-    weight_of_box = np.array([0, 0, 9.81 * 10.0, 0, 0, 0])  # lifting a 10 kg box [N]
+    weight_of_box = np.array([0, 0, GRAVITY * 10.0, 0, 0, 0])  # lifting a 10 kg box [N]
     distribution = (inverse @ weight_of_box).reshape(2, 6)
     agrees = np.allclose(e @ inverse @ e, e) and np.allclose(distribution.sum(0), weight_of_box)
     return CaseStudy(

@@ -72,7 +72,7 @@ import numpy as np
 
 from coop_envs.robot import constants as C
 from coop_envs.spatial import so3_log
-from coop_envs.walking.footsteps import Foot, SupportPhase
+from coop_envs.walking.footsteps import Foot, SupportPhase, wrap_angle
 from coop_envs.walking.support import zmp_margin
 
 __all__ = [
@@ -217,10 +217,6 @@ def agent_roles(core) -> np.ndarray:
     return np.column_stack([middle[:, :2], np.cos(heading), np.sin(heading)])
 
 
-def _wrap(angle):
-    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
-
-
 class _Ego:
     """The planned stance sole's frame ``[x, y, ψ]`` (module docstring)."""
 
@@ -240,7 +236,7 @@ class _Ego:
 
     def pose(self, pose: np.ndarray) -> np.ndarray:
         """A planar pose ``[x, y, ψ]`` in {W} → ego, yaw wrapped to [−π, π)."""
-        return np.array([*self.points(pose[:2]), _wrap(pose[2] - self.yaw)])
+        return np.array([*self.points(pose[:2]), wrap_angle(pose[2] - self.yaw)])
 
 
 def timing_features(timing) -> np.ndarray:
