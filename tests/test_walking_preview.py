@@ -158,3 +158,22 @@ def test_bad_input_messages():
         controller.step(np.zeros((320, 2)))
     with pytest.raises(ValueError, match=re.escape("com_position must be finite")):
         controller.reset((np.nan, 0.0))
+
+
+def test_predict_at_is_the_rollout_of_predict_from_one_linear_map():
+    controller = ZmpPreviewController(com_position=(0.1, -0.2))
+    rng = np.random.default_rng(4)
+    n = controller.window_length - 1
+    for samples in ([10, 20, 40, 80], [1], [3, 7, 3, 250]):
+        last = max(samples)
+        for _ in range(3):  # the map is cached per samples: new states and windows each time
+            controller.reset(
+                rng.normal(size=2), rng.normal(size=2), rng.normal(size=2), rng.normal(size=2)
+            )
+            window = rng.normal(size=(last + n, 2))
+            expected = controller.predict(window, last)[np.array(samples) - 1]
+            np.testing.assert_allclose(controller.predict_at(window, samples), expected, atol=1e-12)
+    with pytest.raises(ValueError, match="samples ≥ 1"):
+        controller.predict_at(np.zeros((n, 2)), [0])
+    with pytest.raises(ValueError, match=r"\(max\(samples\) \+ N, 2\)"):
+        controller.predict_at(np.zeros((n, 2)), [2])

@@ -481,8 +481,7 @@ class WalkingPatternGenerator:
         last = int(ahead.max())
         rows = row + np.arange(last + self.preview.window_length - 1)
         zmp = self._plan.zmp[np.minimum(rows, self._plan.zmp.shape[0] - 1)]
-        com = self.preview.predict(zmp, last)
-        return com[ahead - 1], zmp[ahead].copy()
+        return self.preview.predict_at(zmp, ahead.tolist()), zmp[ahead].copy()
 
     def zmp_window(self) -> np.ndarray:
         """(N + 1, 2) ZMP reference from the current sample on, as planned now (a view)."""

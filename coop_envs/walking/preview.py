@@ -158,6 +158,7 @@ class ZmpPreviewController:
         self._x = np.zeros((3, 2))  # rows c, ċ, c̈; columns x, y
         self._error_sum = np.zeros(2)
         self._zmp = np.zeros(2)
+        self._prediction_maps: dict[tuple[int, ...], np.ndarray] = {}
         start = as_finite_array(com_position, (2,), "com_position")
         self.reset(start, error_sum=self.equilibrium_error_sum(start))
 
@@ -230,6 +231,59 @@ class ZmpPreviewController:
             x = self._a @ x + self._b * jerk
             out[i] = x[0]
         return out
+
+    def predict_at(self, zmp_reference, samples) -> np.ndarray:
+        """The CoM ground positions :meth:`predict` gives ``samples`` periods ahead, (k, 2) [m],
+        from one linear map instead of a loop over the periods.
+
+        The rollout of :meth:`predict` is linear in the state ``x``, the integral ``Σe`` and the
+        reference window, with gains that never change; so its rows at ``samples`` are
+        ``M [x; Σe; p_ref]`` for a (k, 4 + rows) matrix M computed once per tuple of samples,
+        by running that same recursion on unit inputs. The result differs from :meth:`predict`
+        by round-off only (≈ 1e-15 m: another order of the same sums).
+
+        Args:
+            zmp_reference: (max(samples) + N, 2) [m], as :meth:`predict` takes it.
+            samples: (k,) integers ≥ 1, periods ahead (row ``s − 1`` of :meth:`predict`).
+        """
+        key = tuple(int(s) for s in samples)
+        window = np.asarray(zmp_reference, dtype=float)
+        last = max(key) if key else 0
+        rows = last + self._window - 1
+        if not key or min(key) < 1 or window.shape != (rows, 2):
+            raise ValueError(
+                f"predict_at needs samples ≥ 1 and zmp_reference of shape (max(samples) + N, 2) "
+                f"= ({last} + {self._window - 1}, 2), got samples={list(key)} and {window.shape}"
+            )
+        matrix = self._prediction_maps.get(key)
+        if matrix is None:
+            matrix = self._prediction_maps[key] = self._prediction_map(key, rows)
+        return (
+            matrix[:, :3] @ self._x
+            + np.outer(matrix[:, 3], self._error_sum)
+            + (matrix[:, 4:] @ window)
+        )
+
+    def _prediction_map(self, samples: tuple[int, ...], rows: int) -> np.ndarray:
+        """(k, 4 + rows): :meth:`predict`'s recursion run on the unit inputs (columns: the three
+        state rows, the integral, each reference row), kept at ``samples``."""
+        width = 4 + rows
+        n = self._window - 1
+        x = np.zeros((3, width))
+        x[:, :3] = np.eye(3)
+        error_sum = np.zeros(width)
+        error_sum[3] = 1.0
+        wanted = set(samples)
+        kept = {}
+        for i in range(max(samples)):
+            error_sum += self._c @ x
+            error_sum[4 + i] -= 1.0  # − p_ref(i)
+            jerk = -self._gi * error_sum - self._gx @ x
+            jerk[5 + i : 5 + i + n] -= self._gd  # − Σ_j G_d(j) p_ref(i + j), j = 1…N
+            x = self._a @ x + self._b * jerk
+            if i + 1 in wanted:
+                kept[i + 1] = x[0].copy()
+        return np.array([kept[s] for s in samples])
 
     def step(self, zmp_reference) -> PreviewState:
         """Advance one period T with the reference window ``p_ref(k), …, p_ref(k + N)``.
