@@ -45,6 +45,7 @@ from coop_envs.controllers.walking import (
     WalkingController,
     WalkingControllerConfig,
     WalkingOutput,
+    run_phases,
 )
 from coop_envs.cooperation import InternalWrenchBasis, team_basis
 from coop_envs.cooperation.path import PATH_KINDS, make_path
@@ -320,6 +321,25 @@ def _planar_inverse(a: np.ndarray) -> np.ndarray:
     return np.array([-c * a[0] - s * a[1], s * a[0] - c * a[1], -a[2]])
 
 
+def _walk(walkers, readings, commands):
+    """Every robot's walking period, its IK solved with the others': a generator that yields
+    the robots' IK requests (one list) and returns their :class:`WalkingOutput` in order."""
+    phases = [
+        walker.step_phases(reading, command)
+        for walker, reading, command in zip(walkers, readings, commands, strict=True)
+    ]
+    answers = yield [next(phase) for phase in phases]
+    outputs = []
+    for phase, answer in zip(phases, answers, strict=True):
+        try:
+            phase.send(answer)
+        except StopIteration as stop:
+            outputs.append(stop.value)
+        else:
+            raise RuntimeError("a walking controller asked for a second IK in one period")
+    return outputs
+
+
 def feet_from_hands(right_hand, left_hand, feet) -> np.ndarray:
     """The mid-feet frame seen from the hands' mid-point frame, planar ``[x, y, ψ]``.
 
@@ -551,13 +571,21 @@ class CarryController:
     def step(
         self, readings: list[RobotReading], residual: TeamResidual | None = None
     ) -> tuple[list[WalkingOutput], CarryDiagnostics]:
-        """One control period of the whole team from its robots' readings.
+        """One control period of the whole team from its robots' readings: :meth:`step_phases`
+        with the team's IK problems solved together (:func:`run_phases`).
 
         Args:
             readings: one :class:`RobotReading` per robot.
             residual: optional residuals on the analytic commands (:class:`TeamResidual`);
                 None or all-None fields reproduce the analytic controller exactly.
         """
+        return run_phases(self.step_phases(readings, residual))
+
+    def step_phases(self, readings: list[RobotReading], residual: TeamResidual | None = None):
+        """:meth:`step` as a generator: it yields the list of the robots' IK requests (every
+        robot run up to its whole-body IK, :meth:`WalkingController.step_phases`), takes the
+        list of :class:`IKAnswer` sent back and returns ``(outputs, diagnostics)``. A batch of
+        teams gathers every team's requests into one solve."""
         if len(readings) != self.n:
             raise ValueError(f"expected {self.n} robot readings, got {len(readings)}")
         residual = self._check_residual(residual)
@@ -568,7 +596,9 @@ class CarryController:
         r_des = self.object_reference(t_next)
         rot_des = self.object_rotation_reference(t_next)
         if self.config.controller == "leader_follower":
-            outputs, reference = self._step_leader_follower(readings, hand_wrenches, residual)
+            outputs, reference = yield from self._step_leader_follower(
+                readings, hand_wrenches, residual
+            )
             applied, internal = self.law.measure(hand_positions, hand_rotations, hand_wrenches)
             internal_error = internal - self.law.internal_desired
         else:
@@ -588,8 +618,8 @@ class CarryController:
             )
             reference = law.hand_positions
             env_on_hands = -hand_wrench_world(law.hand_rotations, law.hand_wrench_feedforward)
-            outputs = []
-            for i, walker in enumerate(self.walkers):
+            commands = []
+            for i in range(self.n):
                 right, left = 2 * i, 2 * i + 1
                 if self.config.footsteps == "path":
                     reference_pose = self._offset_reference(
@@ -627,10 +657,11 @@ class CarryController:
                     ),
                     hand_wrenches=env_on_hands[right : left + 1],
                 )
-                output = walker.step(readings[i], command)
+                commands.append(command)
+            outputs = yield from _walk(self.walkers, readings, commands)
+            for i, output in enumerate(outputs):
                 feet = output.diagnostics.feet_planned
                 self._feet_mid[i] = 0.5 * (feet[0, :2] + feet[1, :2])
-                outputs.append(output)
         self._time = t_next
         diagnostics = CarryDiagnostics(
             time=self._time,
@@ -653,7 +684,7 @@ class CarryController:
         cfg = self.config
         weight_share = self.object_mass * GRAVITY / self.p  # each hand holds this up [N]
         force_world = hand_wrench_world(self.hand_rotations0, hand_wrenches)[:, :3]  # (p, 3)
-        outputs = []
+        commands = []
         for i, walker in enumerate(self.walkers):
             rows = slice(2 * i, 2 * i + 2)
             moved = np.zeros(3)  # the body's planned travel since the start (planned CoM)
@@ -708,9 +739,10 @@ class CarryController:
                 ),
                 hand_wrenches=np.tile([0.0, 0.0, -weight_share, 0.0, 0.0, 0.0], (2, 1)),
             )
-            output = walker.step(readings[i], command)
+            commands.append(command)
+        outputs = yield from _walk(self.walkers, readings, commands)
+        for i, output in enumerate(outputs):
             self._com_last[i] = output.diagnostics.com_planned.copy()
             if self._com0[i] is None:
                 self._com0[i] = self._com_last[i].copy()
-            outputs.append(output)
         return outputs, self._lf_hands.copy()

@@ -55,7 +55,15 @@ import pinocchio as pin
 
 from coop_envs._validation import as_finite_array, unchecked
 from coop_envs.robot import constants as C
-from coop_envs.robot.ik import IKTargets, IKWeights, Pose, WholeBodyIK
+from coop_envs.robot.ik import (
+    IKRequest,
+    IKResult,
+    IKTargets,
+    IKWeights,
+    Pose,
+    WholeBodyIK,
+    step_batch,
+)
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.spatial import GRAVITY, cross3
 from coop_envs.walking.footsteps import (
@@ -75,11 +83,14 @@ from coop_envs.walking.zmp import zmp_from_ankle_ft
 __all__ = [
     "ControllerConfigError",
     "ControllerTimings",
+    "IKAnswer",
     "WalkingCommand",
     "WalkingController",
     "WalkingControllerConfig",
     "WalkingDiagnostics",
     "WalkingOutput",
+    "run_phases",
+    "solve_requests",
     "split_between_feet",
     "swing_levelling_correction",
 ]
@@ -369,6 +380,37 @@ class WalkingOutput(NamedTuple):
     qdot_des: np.ndarray  # (28,) [rad/s]
     tau_ff: np.ndarray  # (28,) [N·m]
     diagnostics: WalkingDiagnostics
+
+
+class IKAnswer(NamedTuple):
+    """What a robot's :meth:`WalkingController.step_phases` is sent back for its IK request."""
+
+    result: IKResult
+    seconds: float  # this robot's share of the batched solve's wall time [s]
+
+
+def solve_requests(requests: list[IKRequest]) -> list[IKAnswer]:
+    """All the robots' IK requests solved in one batch (:func:`~coop_envs.robot.ik.step_batch`),
+    each answer carrying an equal share of the solve's wall time."""
+    t0 = time.perf_counter()
+    results = step_batch(requests)
+    share = (time.perf_counter() - t0) / max(1, len(requests))
+    return [IKAnswer(result, share) for result in results]
+
+
+def run_phases(phases):
+    """Drive a generator of the :meth:`WalkingController.step_phases` kind (it yields its IK
+    requests, a list of them or one, and returns its output) with the requests solved by
+    :func:`solve_requests`; returns what it returns."""
+    try:
+        request = next(phases)
+        while True:
+            if isinstance(request, IKRequest):
+                request = phases.send(solve_requests([request])[0])
+            else:
+                request = phases.send(solve_requests(list(request)))
+    except StopIteration as stop:
+        return stop.value
 
 
 def split_between_feet(zmp, feet_xy, single_support_foot: Foot | None):
@@ -775,7 +817,8 @@ class WalkingController:
     # ------------------------------------------------------------------ the control period
     def step(self, reading, command: WalkingCommand | None = None) -> WalkingOutput:
         """One control period from this robot's sensor reading (the loop of the module
-        docstring, one method per concern).
+        docstring, one method per concern): :meth:`step_phases` with this robot's IK solved
+        alone (a batch of one, :func:`~coop_envs.robot.ik.step_batch`).
 
         Args:
             reading: this robot's read-out, with fields ``joint_pos`` (28,), ``joint_vel``
@@ -785,6 +828,15 @@ class WalkingController:
                 loop's own sensors, which checks the simulation for instability.
             command: what to do; default stand still.
         """
+        return run_phases(self.step_phases(reading, command))
+
+    def step_phases(self, reading, command: WalkingCommand | None = None):
+        """:meth:`step` as a generator that stops at the whole-body IK: it yields this
+        robot's :class:`~coop_envs.robot.ik.IKRequest`, takes the :class:`IKAnswer` sent back,
+        and returns the :class:`WalkingOutput` (``StopIteration.value``). A team or a batch of
+        teams runs every robot up to its IK, solves all the IK problems at once
+        (:func:`~coop_envs.robot.ik.step_batch`, one array pass for all robots) and then
+        finishes each robot (:func:`run_phases` does it for one)."""
         cfg = self.config
         t0 = time.perf_counter()
         command = WalkingCommand() if command is None else command
@@ -809,8 +861,12 @@ class WalkingController:
         polygon, dcm_error, zmp_desired = self._desired_zmp(sample, com, feet_plan, contact_plan)
         alpha, cop = split_between_feet(zmp_desired, feet_plan[:, :2], single)
         t5 = time.perf_counter()
-        result, v_ref, com_target = self._whole_body_ik(sample, command)
+        q_prev = self._q_ref
+        request, com_target = self._ik_request(sample, command)
+        t5_request = time.perf_counter()
+        answer = yield request
         t6 = time.perf_counter()
+        result, v_ref = self._accept_ik(q_prev, answer.result)
         tau_ff, force = self._torque_feedforward(sample, command, result, v_ref, alpha, cop)
         t7 = time.perf_counter()
         q_des = result.q[_NQ_ROOT:].copy()
@@ -829,10 +885,10 @@ class WalkingController:
             estimation=(t4 - t3 + t1 - t0) * us,
             planner=(t2 - t1) * us,
             preview=(t3 - t2) * us,
-            ik=(t6 - t5) * us,
+            ik=(t5_request - t5 + answer.seconds) * us,
             dynamics=(t7 - t6) * us,
             feedback=(t5 - t4 + t8 - t7) * us,
-            total=(t8 - t0) * us,
+            total=(t8 - t6 + t5_request - t0 + answer.seconds) * us,
         )
         diagnostics = WalkingDiagnostics(
             time=self._time,
@@ -890,10 +946,9 @@ class WalkingController:
             zmp_desired += (1.0 + cfg.dcm_gain / self.omega) * dcm_error
         return polygon, dcm_error, _clip_into_polygon(zmp_desired, polygon, cfg.zmp_margin)
 
-    def _whole_body_ik(self, sample, command: WalkingCommand):
-        """Step 4: (6.89) on the reference configuration, stance foot as planned; updates
-        q_ref, its velocity and filtered acceleration. Returns the IK result, v_ref and the CoM
-        target."""
+    def _ik_request(self, sample, command: WalkingCommand) -> tuple[IKRequest, np.ndarray]:
+        """Step 4, its problem: (6.89) on the reference configuration, stance foot as planned.
+        Returns the request and the CoM target."""
         cfg = self.config
         stance = C.SIDES[sample.stance_foot]
         com_target = np.array([*sample.com_position[:2], self.com_height])
@@ -917,10 +972,12 @@ class WalkingController:
             right_hand=right_hand,
             frame="world",
         )
-        q_prev = self._q_ref
-        result = self.ik.step(
-            q_prev, targets, iterations=int(cfg.ik_iterations), final_errors=False
-        )
+        return IKRequest(self.ik, self._q_ref, targets, int(cfg.ik_iterations)), com_target
+
+    def _accept_ik(self, q_prev: np.ndarray, result: IKResult):
+        """Step 4, its result: updates q_ref, its velocity and filtered acceleration. Returns
+        the IK result and v_ref."""
+        cfg = self.config
         self._q_ref = result.q
         # the IK's integrate/SE3 round trips let the quaternion's norm drift by ~1e-9 per call
         self._q_ref[3:7] /= np.linalg.norm(self._q_ref[3:7])
@@ -928,7 +985,7 @@ class WalkingController:
         a_raw = (v_ref - self._v_ref) / cfg.period
         self._a_ref += self._blend * (a_raw - self._a_ref)
         self._v_ref = v_ref
-        return result, v_ref, com_target
+        return result, v_ref
 
     def _torque_feedforward(self, sample, command: WalkingCommand, result, v_ref, alpha, cop):
         """Step 6: τ_ff (28,) from inverse dynamics with the ground wrench m (c̈ − g) (minus the

@@ -67,12 +67,14 @@ from coop_envs.spatial import check_rotation
 __all__ = [
     "TASK_ROWS",
     "FrameNotFoundError",
+    "IKRequest",
     "IKResult",
     "IKTargets",
     "IKWeights",
     "Pose",
     "UnsupportedModelError",
     "WholeBodyIK",
+    "step_batch",
 ]
 
 # Rows of the stacked error and Jacobian of (6.89): δX_C (CoM position, waist orientation), δX_Fsw,
@@ -712,3 +714,22 @@ class WholeBodyIK:
             converged=bool(converged),
             saturated=saturated,
         )
+
+
+class IKRequest(NamedTuple):
+    """One robot's per-period IK problem for :func:`step_batch`: ``ik.step(q, targets,
+    iterations, final_errors=False)``."""
+
+    ik: WholeBodyIK
+    q: np.ndarray  # (nq,) the warm start, trusted (the controller's own reference)
+    targets: IKTargets
+    iterations: int
+
+
+def step_batch(requests) -> list[IKResult]:
+    """The per-period IK of R robots: each request's :meth:`WholeBodyIK.step` with
+    ``final_errors`` False, in request order (the robots' models and data are their own)."""
+    return [
+        r.ik._run(r.q, r.targets, r.iterations, tolerance=None, final_errors=False)
+        for r in requests
+    ]
