@@ -46,6 +46,7 @@ from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
 from training.action_map import expand_actions, resolve_components, resolve_prior
 from training.paths import normalizer_path
+from training.rllib_backend import RllibPolicy
 
 __all__ = [
     "POLICIES",
@@ -198,15 +199,16 @@ def load_policy(path: str | Path) -> tuple[Callable[[np.ndarray], np.ndarray], d
             f"{path} holds neither model.zip (SB3) nor model/ (RLlib) nor an RLlib checkpoint "
             "(coop_manifest.json) of python -m training.train"
         )
+    config = _run_config(path)
+    agents = [f"humanoid_{i}" for i in range(int(config["env_kwargs"]["n_robots"]))]
     try:
-        from training.rllib_backend import RllibPolicy
-    except ImportError as error:
+        return RllibPolicy.from_checkpoint(path, agents), config
+    except ModuleNotFoundError as error:
+        if error.name not in ("ray", "torch") and not (error.name or "").startswith("ray."):
+            raise
         raise FileNotFoundError(
             f"{path} is an RLlib checkpoint, which needs ray: pip install 'coop-envs[rllib]'"
         ) from error
-    config = _run_config(path)
-    agents = [f"humanoid_{i}" for i in range(int(config["env_kwargs"]["n_robots"]))]
-    return RllibPolicy.from_checkpoint(path, agents), config
 
 
 def policy_function(

@@ -85,6 +85,7 @@ from pathlib import Path
 import numpy as np
 
 from training.checkpoints import CheckpointError, rng_state, set_rng_state
+from training.common import CRITICS, TrainConfigError
 
 __all__ = [
     "CRITICS",
@@ -102,9 +103,6 @@ __all__ = [
 
 POLICIES = ("shared", "per_agent")
 """How the agents map to modules (``rllib.policies``)."""
-CRITICS = ("local", "central")
-"""What the value function reads (``rllib.critic``; :mod:`training.rllib_module`, which imports
-it from here: this module imports ray and torch only inside its functions)."""
 RLLIB_DEFAULTS = {
     "policies": "shared",
     # local: each agent's value function reads its own observation (independent PPO);
@@ -159,12 +157,6 @@ MANIFEST = "coop_manifest.json"
 STATE = "coop_state.pkl"
 
 
-def _error(message: str) -> Exception:
-    from training.train import TrainConfigError
-
-    return TrainConfigError(message)
-
-
 def rllib_section(
     entry: dict, policies: str | None, num_env_runners: int | None, critic: str | None = None
 ) -> dict:
@@ -174,7 +166,7 @@ def rllib_section(
     section = dict(entry.get("rllib") or {})
     unknown = sorted(set(section) - set(RLLIB_DEFAULTS))
     if unknown:
-        raise _error(
+        raise TrainConfigError(
             f"rllib section has unknown keys {unknown}; valid ones are {sorted(RLLIB_DEFAULTS)}"
         )
     section = {**RLLIB_DEFAULTS, **section}
@@ -185,12 +177,16 @@ def rllib_section(
     if critic is not None:
         section["critic"] = critic
     if section["policies"] not in POLICIES:
-        raise _error(f"rllib.policies must be one of {list(POLICIES)}, got {section['policies']!r}")
+        raise TrainConfigError(
+            f"rllib.policies must be one of {list(POLICIES)}, got {section['policies']!r}"
+        )
     if section["critic"] not in CRITICS:
-        raise _error(f"rllib.critic must be one of {list(CRITICS)}, got {section['critic']!r}")
+        raise TrainConfigError(
+            f"rllib.critic must be one of {list(CRITICS)}, got {section['critic']!r}"
+        )
     runners = section["num_env_runners"]
     if not (isinstance(runners, int) and runners >= 0):
-        raise _error(
+        raise TrainConfigError(
             f"num_env_runners must be an integer ≥ 0 (0: sample in this process), got {runners!r}"
         )
     for key in ("num_cpus", "learner_threads"):
@@ -198,7 +194,7 @@ def rllib_section(
         if value is not None and not (
             isinstance(value, int) and not isinstance(value, bool) and value >= 1
         ):
-            raise _error(f"rllib.{key} must be an integer ≥ 1 or null, got {value!r}")
+            raise TrainConfigError(f"rllib.{key} must be an integer ≥ 1 or null, got {value!r}")
     return section
 
 
@@ -206,7 +202,7 @@ def _model_config(ppo: dict, zero_init_action: bool, critic: str, obs_size: int)
     policy_kwargs = dict(ppo.get("policy_kwargs") or {})
     unknown = sorted(set(policy_kwargs) - _POLICY_KWARGS)
     if unknown:
-        raise _error(
+        raise TrainConfigError(
             f"ppo.policy_kwargs {unknown} have no RLlib counterpart here; the RLlib "
             f"backend reads {sorted(_POLICY_KWARGS)}"
         )
@@ -214,7 +210,7 @@ def _model_config(ppo: dict, zero_init_action: bool, critic: str, obs_size: int)
     if isinstance(net_arch, list):
         net_arch = {"pi": net_arch, "vf": net_arch}
     if not (isinstance(net_arch, dict) and set(net_arch) == {"pi", "vf"}):
-        raise _error(
+        raise TrainConfigError(
             f"ppo.policy_kwargs.net_arch must be a list of layer sizes or "
             f"{{pi: [...], vf: [...]}}, got {net_arch!r}"
         )
@@ -222,7 +218,7 @@ def _model_config(ppo: dict, zero_init_action: bool, critic: str, obs_size: int)
     import torch
 
     if not (isinstance(activation, str) and hasattr(torch.nn, activation)):
-        raise _error(
+        raise TrainConfigError(
             f"ppo.policy_kwargs.activation_fn {activation!r} is not a torch.nn module "
             "name (e.g. Tanh, ReLU)"
         )
@@ -268,7 +264,7 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
     ppo = dict(entry["ppo"])
     unknown = sorted(set(ppo) - set(_PPO_TO_RLLIB) - _PPO_NOT_READ)
     if unknown:
-        raise _error(
+        raise TrainConfigError(
             f"ppo keys {unknown} have no RLlib counterpart; the RLlib backend reads "
             f"{sorted(set(_PPO_TO_RLLIB) | {'n_steps', 'policy_kwargs'})} (and the "
             "rllib section)"
@@ -279,7 +275,7 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
     train_batch = int(ppo["n_steps"]) * copies * n_robots  # agent steps, as SB3's rollout
     training = {rllib: ppo[sb3] for sb3, rllib in _PPO_TO_RLLIB.items()}
     if training["minibatch_size"] > train_batch:
-        raise _error(
+        raise TrainConfigError(
             f"ppo.batch_size {training['minibatch_size']} exceeds the rollout of "
             f"{train_batch} agent steps (n_steps · copies · n_robots)"
         )
@@ -527,7 +523,7 @@ def _start_ray(address: str | None, section: dict) -> bool:
     cores = os.cpu_count() or 1
     cpus = section["num_cpus"] or min(max(section["num_env_runners"], 1), cores)
     if section["num_env_runners"] > cpus:
-        raise _error(
+        raise TrainConfigError(
             f"{section['num_env_runners']} env runners need as many CPUs, but the "
             f"local Ray instance has {cpus} (rllib.num_cpus, at most {cores} cores "
             "here); use fewer runners or --ray-address to join a cluster"

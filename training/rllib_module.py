@@ -31,7 +31,7 @@ from ray.rllib.core.columns import Columns
 from ray.rllib.core.rl_module.apis.value_function_api import ValueFunctionAPI
 from ray.rllib.core.rl_module.torch import TorchRLModule
 
-from training.rllib_backend import CRITICS  # ray-free at import (it imports ray lazily)
+from training.common import CRITICS
 
 __all__ = ["MODEL_CONFIG_KEYS", "ResidualPPOModule"]
 

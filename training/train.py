@@ -66,6 +66,7 @@ import yaml
 from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.config import EnvConfigError
 from coop_envs.sensitivity import component_names
+from training import rllib_backend
 from training.action_map import resolve_components, resolve_prior
 from training.checkpoints import (
     CheckpointError,
@@ -74,6 +75,7 @@ from training.checkpoints import (
     save_checkpoint,
     set_rng_state,
 )
+from training.common import TrainConfigError
 from training.evaluate import policy_function, run_episode
 from training.paths import normalizer_path
 
@@ -108,10 +110,6 @@ _SECTIONS = {
 }
 BACKENDS = ("sb3", "rllib")
 _NORMALIZE_KEYS = {"obs", "reward", "clip_obs", "clip_reward"}
-
-
-class TrainConfigError(ValueError):
-    """The hyperparameter file or an override is invalid; the message says how to fix it."""
 
 
 @dataclass(frozen=True)
@@ -657,7 +655,6 @@ def _train_rllib(args: TrainArgs) -> dict:
             f"the rllib backend needs {error.name!r}, which is not installed; install the "
             "rllib extra: pip install 'coop-envs[rllib,train]'"
         ) from error
-    from training import rllib_backend
 
     out = Path(args.out)
     checkpoint = None
