@@ -54,6 +54,7 @@ import math
 import os
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 # rendering needs an offscreen backend chosen before mujoco is imported (--video)
@@ -74,6 +75,7 @@ from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.scene import Scene, SceneConfig
 from coop_envs.sim.sensors import SensorReading, SensorReadout
 from coop_envs.sim.stability import unstable_reason
+from coop_envs.walking.footsteps import mean_heading, wrap_angle
 from coop_envs.walking.support import SoleGeometry, signed_distance, support_polygon
 
 __all__ = ["apply_command", "main", "run_walk", "sole_poses", "to_jsonable"]
@@ -113,15 +115,6 @@ def sole_poses(scene: Scene, data: mujoco.MjData, robot: int = 0) -> np.ndarray:
     return np.column_stack([data.site_xpos[sites, :2], np.arctan2(rot[:, 1, 0], rot[:, 0, 0])])
 
 
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
-
-
-def _heading(feet: np.ndarray) -> float:
-    """Mean heading of the two soles [rad] (through their wrapped difference)."""
-    return _wrap(float(feet[0, 2]) + 0.5 * _wrap(float(feet[1, 2] - feet[0, 2])))
-
-
 def _perturb(scene: Scene, data: mujoco.MjData, rng: np.random.Generator) -> None:
     index = scene.robots[0]
     joints = data.qpos[index.qpos][7:]
@@ -148,6 +141,107 @@ def _unicycle(speed: float, turn_rate: float, duration: float) -> tuple[np.ndarr
     return np.array([radius * math.sin(angle), radius * (1 - math.cos(angle))]), abs(
         speed * duration
     )
+
+
+def _draw_push(
+    rng: np.random.Generator, duration: float, stand_time: float, push_force: float
+) -> tuple[float, float, np.ndarray]:
+    """The push's start [s], direction [rad] and force (3,) [N]: at a uniform time from 2 s
+    after the stand until 3 s before the end (the middle third of a shorter run), in a
+    uniform direction of the ground plane."""
+    start_push = stand_time + 2.0
+    end_push = duration - 3.0
+    if end_push <= start_push:
+        start_push, end_push = duration / 3, 2 * duration / 3
+    push_time = float(rng.uniform(start_push, end_push))
+    push_angle = float(rng.uniform(-math.pi, math.pi))
+    return (
+        push_time,
+        push_angle,
+        push_force * np.array([math.cos(push_angle), math.sin(push_angle), 0.0]),
+    )
+
+
+@dataclass
+class _Tally:
+    """What :func:`run_walk`'s loop counts, period by period."""
+
+    margins: np.ndarray  # (K,) signed ZMP margin [m], NaN before the settle or without a ZMP
+    zmp_errors: list = field(default_factory=list)  # (2,) measured − planned ZMP [m]
+    timings: list = field(default_factory=list)  # the controller's timings of each period
+    n_steps: int = 0
+    heading_change: float = 0.0  # [rad] summed wrapped increments of the soles' heading
+    periods: int = 0  # control periods simulated
+    fell: bool = False
+    time_of_fall: float | None = None
+    reason: str | None = None  # why the simulation went unstable, or None
+
+
+def _record_period(
+    series: dict, t: float, diag, zmp, com: np.ndarray, margin: float, feet, polygon
+):
+    """Append one period's values to the recorded series (``record``)."""
+    series["t"].append(t)
+    series["zmp_planned"].append(diag.zmp_planned)
+    series["zmp_desired"].append(diag.zmp_desired)
+    series["zmp_measured"].append(zmp.zmp[0, :2] if zmp.valid[0] else [np.nan] * 2)
+    series["com"].append(com)
+    series["com_planned"].append(diag.com_planned)
+    series["margin"].append(margin)
+    series["feet"].append(feet)
+    series["support"].append(
+        np.full(4, np.nan)
+        if polygon is None
+        else np.concatenate([polygon.min(axis=0), polygon.max(axis=0)])
+    )
+    if diag.touchdown:
+        series["touchdowns"].append(feet)
+
+
+def _outcome(
+    tally: _Tally,
+    speed: float,
+    turn_rate: float,
+    stand_time: float,
+    period: float,
+    distance: float,
+    wall: float,
+) -> dict:
+    """The metrics of an episode from its tally (the keys of :func:`run_walk` from ``fell``
+    on), the distance walked [m] and the loop's wall time [s]."""
+    sim_s = tally.periods * period
+    commanded_time = max(0.0, sim_s - stand_time)
+    displacement, arc = _unicycle(speed, turn_rate, commanded_time)
+    commanded = float(np.linalg.norm(displacement))
+    valid = tally.margins[: tally.periods]
+    stats = zmp_margin_stats(valid) if np.isfinite(valid).any() else None
+    timing = np.array(tally.timings)  # (n, 7)
+    fields = tally.timings[0]._fields if tally.timings else ()
+    mean_timing = {f: float(timing[:, i].mean()) for i, f in enumerate(fields)}
+    control_cost = mean_timing.get("preview", 0) + mean_timing.get("ik", 0)
+    control_cost += mean_timing.get("planner", 0)
+    errors = np.array(tally.zmp_errors)
+    return {
+        "fell": tally.fell,
+        "time_of_fall_s": tally.time_of_fall,
+        "unstable": tally.reason is not None,
+        "unstable_reason": tally.reason,
+        "distance_m": distance,
+        "commanded_distance_m": commanded,
+        "heading_change_rad": tally.heading_change,
+        "commanded_heading_change_rad": turn_rate * commanded_time,
+        "path_length_m": arc,
+        "distance_ratio": distance / commanded if commanded > 0 else None,
+        "zmp_margin_min_m": None if stats is None else stats.min_m,
+        "zmp_margin_mean_m": None if stats is None else stats.mean_m,
+        "zmp_error_rms_m": float(np.sqrt((errors**2).sum(1).mean())) if errors.size else None,
+        "n_steps": tally.n_steps,
+        "sim_s": sim_s,
+        "wall_s": wall,
+        "real_time_factor": sim_s / wall if wall > 0 else None,
+        "controller_us_per_step": control_cost,
+        "controller_us_breakdown": mean_timing,
+    }
 
 
 def run_walk(
@@ -179,13 +273,7 @@ def run_walk(
     period = scene.config.control_period
     n_sub = scene.n_substeps
     n_periods = round(duration / period)
-    start_push = stand_time + 2.0
-    end_push = duration - 3.0
-    if end_push <= start_push:
-        start_push, end_push = duration / 3, 2 * duration / 3
-    push_time = float(rng.uniform(start_push, end_push))
-    push_angle = float(rng.uniform(-math.pi, math.pi))
-    push = push_force * np.array([math.cos(push_angle), math.sin(push_angle), 0.0])
+    push_time, push_angle, push = _draw_push(rng, duration, stand_time, push_force)
     fall = FallCriterion()
     nominal_height = float(data.xpos[index.waist_body, 2])
     sole = SoleGeometry(*(2 * scene.model.geom_size[index.sole_geoms[0], :2]))
@@ -194,21 +282,16 @@ def run_walk(
 
     series = {k: [] for k in ("t", "zmp_planned", "zmp_desired", "zmp_measured", "com", "margin")}
     series.update({"com_planned": [], "feet": [], "touchdowns": [], "support": []})
-    margins = np.full(n_periods, np.nan)
-    zmp_err = []
-    timings = []
-    fell, time_of_fall, reason = False, None, None
-    n_steps = 0
+    tally = _Tally(margins=np.full(n_periods, np.nan))
+    margins = tally.margins
     start_xy = None
-    last_heading = _heading(feet0)
-    heading_change = 0.0
+    last_heading = mean_heading(feet0[:, 2])
     wall0 = time.perf_counter()
     t = 0.0
-    k_done = 0
     reading = readout.read(data)
     for k in range(n_periods):
         t = k * period
-        single = SensorReading(*(field[0] for field in reading))  # robot 0
+        single = SensorReading(*(values[0] for values in reading))  # robot 0
         if t < stand_time:
             command = WalkingCommand(base_velocity=(0.0, 0.0))
         else:
@@ -218,70 +301,44 @@ def run_walk(
         output = controller.step(single, command)
         apply_command(scene, data, 0, output)
         diag = output.diagnostics
-        timings.append(diag.timings)
-        n_steps += int(diag.touchdown)
+        tally.timings.append(diag.timings)
+        tally.n_steps += int(diag.touchdown)
         push_on = push_force > 0 and push_time <= t < push_time + push_duration
         data.xfrc_applied[index.waist_body, :3] = push if push_on else 0.0
         reading = readout.step_averaged(data, n_sub)
         reason = unstable_reason(data)
         if reason is None and not all(np.all(np.isfinite(f)) for f in reading):
             reason = "NaN or inf in the sensor readings"
-        k_done = k + 1
+        tally.periods = k + 1
+        tally.reason = reason
         if reason is not None:
             break
         # metrics: ZMP (substep-averaged F/T) against the support of the loaded feet
         zmp = readout.zmp(data, reading)
         feet = sole_poses(scene, data)
-        heading = _heading(feet)
-        heading_change += _wrap(heading - last_heading)
+        heading = mean_heading(feet[:, 2])
+        tally.heading_change += float(wrap_angle(heading - last_heading))
         last_heading = heading
         polygon = None
         if bool(zmp.valid[0]):
             polygon = support_polygon(feet, zmp.in_contact[0], sole)
             if t >= settle_time:
                 margins[k] = signed_distance(zmp.zmp[0, :2], polygon)
-                zmp_err.append(zmp.zmp[0, :2] - diag.zmp_planned)
+                tally.zmp_errors.append(zmp.zmp[0, :2] - diag.zmp_planned)
         rot = data.xmat[index.waist_body].reshape(3, 3)
         height = float(data.xpos[index.waist_body, 2])
         if fall.has_fallen(height, nominal_height, torso_tilt(rot)):
-            fell, time_of_fall = True, t + period
+            tally.fell, tally.time_of_fall = True, t + period
             break
         if record:
-            series["t"].append(t + period)
-            series["zmp_planned"].append(diag.zmp_planned)
-            series["zmp_desired"].append(diag.zmp_desired)
-            series["zmp_measured"].append(zmp.zmp[0, :2] if zmp.valid[0] else [np.nan] * 2)
-            series["com"].append(data.subtree_com[index.waist_body].copy())
-            series["com_planned"].append(diag.com_planned)
-            series["margin"].append(margins[k])
-            series["feet"].append(feet)
-            series["support"].append(
-                np.full(4, np.nan)
-                if polygon is None
-                else np.concatenate([polygon.min(axis=0), polygon.max(axis=0)])
-            )
-            if diag.touchdown:
-                series["touchdowns"].append(feet)
+            com = data.subtree_com[index.waist_body].copy()
+            _record_period(series, t + period, diag, zmp, com, margins[k], feet, polygon)
         if renderer is not None and k % 7 == 0:  # ≈ 28.6 fps of 5 ms periods
             frames.append(render_frame(renderer, data, index.waist_body))
     wall = time.perf_counter() - wall0
-    sim_s = k_done * period
-    commanded_time = max(0.0, sim_s - stand_time)
-    displacement, arc = _unicycle(speed, turn_rate, commanded_time)
-    commanded = float(np.linalg.norm(displacement))
+    distance = 0.0
     if start_xy is not None:
-        moved = data.xpos[index.waist_body, :2] - start_xy
-        distance = float(np.linalg.norm(moved))
-    else:
-        distance = 0.0
-    valid = margins[:k_done]
-    stats = zmp_margin_stats(valid) if np.isfinite(valid).any() else None
-    timing = np.array(timings)  # (n, 7)
-    fields = timings[0]._fields if timings else ()
-    mean_timing = {f: float(timing[:, i].mean()) for i, f in enumerate(fields)}
-    control_cost = mean_timing.get("preview", 0) + mean_timing.get("ik", 0)
-    control_cost += mean_timing.get("planner", 0)
-    errors = np.array(zmp_err)
+        distance = float(np.linalg.norm(data.xpos[index.waist_body, :2] - start_xy))
     result = {
         "speed_mps": speed,
         "turn_rate_radps": turn_rate,
@@ -295,25 +352,7 @@ def run_walk(
             "time_s": push_time if push_force > 0 else None,
             "direction_rad": push_angle,
         },
-        "fell": fell,
-        "time_of_fall_s": time_of_fall,
-        "unstable": reason is not None,
-        "unstable_reason": reason,
-        "distance_m": distance,
-        "commanded_distance_m": commanded,
-        "heading_change_rad": heading_change,
-        "commanded_heading_change_rad": turn_rate * commanded_time,
-        "path_length_m": arc,
-        "distance_ratio": distance / commanded if commanded > 0 else None,
-        "zmp_margin_min_m": None if stats is None else stats.min_m,
-        "zmp_margin_mean_m": None if stats is None else stats.mean_m,
-        "zmp_error_rms_m": float(np.sqrt((errors**2).sum(1).mean())) if errors.size else None,
-        "n_steps": n_steps,
-        "sim_s": sim_s,
-        "wall_s": wall,
-        "real_time_factor": sim_s / wall if wall > 0 else None,
-        "controller_us_per_step": control_cost,
-        "controller_us_breakdown": mean_timing,
+        **_outcome(tally, speed, turn_rate, stand_time, period, distance, wall),
     }
     if record:
         result["series"] = {k: np.asarray(v) for k, v in series.items()}
