@@ -212,6 +212,16 @@ class EnvConfig:
     scene_config: SceneConfig = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        self._check_team()
+        self._check_periods()
+        self._check_modes()
+        self._check_action_and_reward()
+        self._check_episode()
+        self._check_perturbation_and_path()
+        self._set_scene_config()
+
+    def _check_team(self) -> None:
+        """The controller, the team's size and the object's mass."""
         if self.controller not in CONTROLLERS:
             raise EnvConfigError(
                 f"controller must be one of {list(CONTROLLERS)}, got {self.controller!r}"
@@ -224,6 +234,10 @@ class EnvConfig:
             raise EnvConfigError(
                 f"object_mass must be a positive number of kg (or None), got {self.object_mass}"
             )
+
+    def _check_periods(self) -> None:
+        """The physics, control and decision periods and the settle time: positive, each an
+        integer multiple of the next shorter."""
         for name in ("timestep", "control_period", "decision_period"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -250,6 +264,10 @@ class EnvConfig:
                 f"settle_time ({self.settle_time} s) must be an integer multiple of "
                 f"control_period ({self.control_period} s), e.g. {k * self.control_period:.6g} s"
             )
+
+    def _check_modes(self) -> None:
+        """The residual's hold mode, the out-of-range rule, the render mode and the carry
+        configuration."""
         if self.residual_mode not in HOLD_MODES:
             raise EnvConfigError(
                 f"residual_mode must be one of {list(HOLD_MODES)}, got {self.residual_mode!r}"
@@ -267,6 +285,10 @@ class EnvConfig:
                 "carry_config must be a CarryConfig or None, got "
                 f"{type(self.carry_config).__name__}"
             )
+
+    def _check_action_and_reward(self) -> None:
+        """The action bounds and the reward's weights and scales (``hand_position_bound`` made
+        per axis)."""
         object.__setattr__(
             self, "hand_position_bound", _per_axis(self.hand_position_bound, "hand_position_bound")
         )
@@ -321,6 +343,9 @@ class EnvConfig:
             )
         if not 0.0 <= self.team_ratio <= 1.0:
             raise EnvConfigError(f"team_ratio must lie in [0, 1], got {self.team_ratio}")
+
+    def _check_episode(self) -> None:
+        """The fall criterion, the episode's length and the rendered image's size."""
         if not 0.0 < self.fall_height_fraction < 1.0:
             raise EnvConfigError(
                 f"fall_height_fraction must lie in (0, 1), got {self.fall_height_fraction}"
@@ -335,6 +360,9 @@ class EnvConfig:
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):
                 raise EnvConfigError(f"{name} must be an integer ≥ 1 pixel, got {value!r}")
+
+    def _check_perturbation_and_path(self) -> None:
+        """The drawn mass range (made a pair), the speed, the start time and the path."""
         object.__setattr__(
             self, "mass_factor_range", _range(self.mass_factor_range, "mass_factor_range", 0.0)
         )
@@ -354,6 +382,9 @@ class EnvConfig:
             make_path(self.path, self.speed, 0.0, self.path_radius, self.waypoints, ramp)
         except PathError as error:
             raise EnvConfigError(str(error)) from None
+
+    def _set_scene_config(self) -> None:
+        """``scene_config``: the scene these fields make, checked by the scene itself."""
         try:
             scene = SceneConfig(
                 n_robots=self.n_robots,
