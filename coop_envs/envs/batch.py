@@ -31,6 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from gymnasium.utils import seeding
 
+from coop_envs.controllers.walking import solve_requests
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore, CoreSnapshot
 from coop_envs.envs.observations import agent_roles, ego_soles, observation_size, observe
@@ -99,6 +100,15 @@ def unit_actions(actions, config: EnvConfig, shape: tuple[int, ...], layout: str
             )
         values = np.clip(values, -1.0, 1.0)
     return values
+
+
+def _finish(phases, answers) -> None:
+    """Send a team's IK answers into its :meth:`CarryCore.command_phases`, which then ends."""
+    try:
+        phases.send(answers)
+    except StopIteration:
+        return
+    raise RuntimeError("a team's controller asked for a second IK in one period")
 
 
 def _first_indices(mask: np.ndarray) -> list:
@@ -269,9 +279,10 @@ class CarryBatch:
         live = [q for q in range(len(teams)) if not records[q]]
         pool = self._pool
         for j in range(m):
-            futures = []
+            # every team's controller up to its robots' IK, all the IK problems solved at once,
+            # then each team's controller finished and its physics advanced
+            phases, requests = [], []
             for q in live:
-                core = cores[q]
                 b = teams[q]
                 if interpolate:
                     previous = self._previous[b]
@@ -279,7 +290,16 @@ class CarryBatch:
                 else:
                     value = scaled[q].copy()
                 value[:, feet] = self._footstep_sum[b] / self._footstep_count[b][:, None]
-                core.command(core.residual(value, yaws[q]))
+                phase = cores[q].command_phases(cores[q].residual(value, yaws[q]))
+                requests.append(next(phase))
+                phases.append(phase)
+            answers = solve_requests([r for team in requests for r in team])
+            futures = []
+            first = 0
+            for q, phase, team in zip(live, phases, requests, strict=True):
+                core = cores[q]
+                _finish(phase, answers[first : first + len(team)])
+                first += len(team)
                 if pool is not None:
                     futures.append(pool.submit(core.advance))
                 else:

@@ -42,6 +42,7 @@ from coop_envs.controllers.carry import (
     TeamResidual,
     carry_basis,
 )
+from coop_envs.controllers.walking import run_phases
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.observations import own_labels
 from coop_envs.metrics import FallCriterion
@@ -402,14 +403,33 @@ class CarryCore:
         return self.conclude()
 
     def command(self, residual: TeamResidual | None = None) -> None:
-        """Steps 1–2: the team controller's servo commands into ``data.ctrl``, the push set."""
+        """Steps 1–2: the team controller's servo commands into ``data.ctrl``, the push set
+        (:meth:`command_phases` with this team's IK problems solved on their own)."""
+        run_phases(self.command_phases(residual))
+
+    def command_phases(self, residual: TeamResidual | None = None):
+        """:meth:`command` as a generator: it yields the team's IK requests (a list, one per
+        robot, :meth:`CarryController.step_phases`), takes the list of answers sent back and
+        then writes the commands. :class:`~coop_envs.envs.batch.CarryBatch` gathers every
+        team's requests into one solve."""
         if self.scene is None:
             raise RuntimeError("call reset() before control_step()")
         data, n = self.data, self.n
         prof = self.profile.totals
         w0 = time.perf_counter()
-        outputs, self._diagnostics = self.team.step(robot_readings(self.reading, n), residual)
-        prof["controller"] += time.perf_counter() - w0
+        phases = self.team.step_phases(robot_readings(self.reading, n), residual)
+        requests = next(phases)
+        w1 = time.perf_counter()
+        answers = yield requests
+        w2 = time.perf_counter()
+        try:
+            phases.send(answers)
+        except StopIteration as stop:
+            outputs, self._diagnostics = stop.value
+        else:
+            raise RuntimeError("the team controller asked for a second IK in one period")
+        ik_seconds = sum(answer.seconds for answer in answers)
+        prof["controller"] += time.perf_counter() - w2 + w1 - w0 + ik_seconds
         for o in outputs:
             timings = o.diagnostics.timings
             for name in ("estimation", "planner", "preview", "ik", "dynamics", "feedback"):
