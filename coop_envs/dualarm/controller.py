@@ -28,19 +28,26 @@ levels of §6.5.2:
 2. object motion with the closed loop: both palms move with the object's reference
    acceleration (6.93), ``a_Hj* = v̇_O^ref + ω̇_O^ref × r_j + ω_O × (ω_O × r_j)``,
    ``ω̇_Hj* = ω̇_O^ref`` (r_j = p_Hj − p_O: the loop hands–object is a rigid body), plus a
-   tangential PD on each palm's drift relative to the object estimate (the loop closure);
+   tangential and rotational PD on each palm's drift relative to the object estimate (the
+   loop closure) and a damping ``−kv_normal (n·(v_Hj − v_Hj*)) n`` of its normal velocity;
 3. the mobility directions left: the chest joints toward their initial angles;
 4. joint damping ``q̈* = −K_q q̇`` in what remains.
 
 **Force optimisation (Fig. 6.32).** F_O from the object dynamics (6.91)–(6.92) (or their
 reduced form) at V̇_O^ref; the squeeze by the force law (6.94) projected onto N(C_cO),
 
-    F_int^ref = P_N [F_sq + K_fH (F_sq − F_H^meas)] − K_vH P_N V_H,               (3)
+    F_int^ref = P_N [F_sq + K_fH (F_sq − F_H^meas)],                              (3)
 
-with F_sq = s (e_z, e_z) (both palms push along their normals with s [N]) and F_H^meas, V_H
-the palm wrenches (wrist F/T) and palm twists, both in the contact frames; then the palm QP of
+with F_sq = s (e_z, e_z) (both palms push along their normals with s [N]) and F_H^meas the
+palm wrenches (wrist F/T) in the contact frames; then the palm QP of
 :mod:`~coop_envs.dualarm.wrench_qp` under the palm cones, and the foot QP that balances the
-base rows of (1) under the sole cones.
+base rows of (1) under the sole cones. The chapter's (6.94) also has a velocity term
+−K_vH V̄_H^c. Here the palms' velocity is damped at the motion level instead: level 2 damps
+each palm's normal velocity relative to the rigid object (``kv_normal``), and its loop
+closure damps the tangential and angular ones. As a force term, −K_vH P_N V_H (the palm
+twists in their contact frames, their internal part), it measured worse with K_vH = 5 N·s/m
+(seed 0, squeeze 10 N: slip 1.52 → 1.80 mm, turn about the normal 3.9 → 5.3 mrad; squeeze
+0 N: slip 1.90 → 3.70 mm; docs/dualarm.md "(6.94): the velocity term"), so (3) leaves it out.
 
 **Torques.** The joint rows of (1) with v̇ from (2): ``τ = [M v̇ + h − J_feetᵀ λ +
 J_Hᵀ F_H^W]_joints + D q̇`` (the torque of a contact-consistent inverse dynamics, Mistry,
@@ -81,7 +88,9 @@ class ControllerConfig:
 
     Attributes:
         squeeze: s of (3), the desired normal force of each palm [N].
-        k_force: K_fH of (6.94) (dimensionless); k_vel: K_vH [N·s/m].
+        k_force: K_fH of (6.94) (dimensionless).
+        kv_normal: level 2, damping of each palm's normal velocity relative to where the rigid
+            object moves it [1/s]: the velocity damping of (6.94), at the motion level (3).
         kp_object, kv_object: K_pO = K_oO, K_vO = K_ωO of (6.93) [1/s², 1/s].
         kp_loop, kv_loop: the palms' tangential drift PD of level 2.
         kp_com, kv_com, kp_base, kv_base: level 1.
@@ -94,7 +103,7 @@ class ControllerConfig:
 
     squeeze: float = 10.0
     k_force: float = 0.5
-    k_vel: float = 5.0
+    kv_normal: float = 5.0
     kp_object: float = 400.0
     kv_object: float = 40.0
     kp_loop: float = 400.0
@@ -114,7 +123,7 @@ class ControllerConfig:
     mass_filter: float = 0.1
 
     def __post_init__(self) -> None:
-        for name in ("squeeze", "k_force", "k_vel", "k_damping", "min_normal"):
+        for name in ("squeeze", "k_force", "kv_normal", "k_damping", "min_normal"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number ≥ 0, got {value}")
@@ -414,7 +423,7 @@ class ShakeController:
             lin = lin + tangential @ (
                 cfg.kp_loop * (p_star - palm_pos) + cfg.kv_loop * (v_star - palm_twist[:3])
             )
-            lin = lin - cfg.k_vel * np.outer(normal, normal) @ (palm_twist[:3] - v_star)
+            lin = lin - cfg.kv_normal * np.outer(normal, normal) @ (palm_twist[:3] - v_star)
             rot_star = obj.rotation @ self._grasp[j][1].T  # where the rigid object puts palm j
             ang = (
                 acc_ref[3:]
