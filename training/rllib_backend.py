@@ -81,6 +81,7 @@ import shutil
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -617,6 +618,116 @@ def _scalars(result: dict) -> dict:
     return out
 
 
+class _Driver:
+    """What the driver keeps between iterations: the agent steps, the evaluation history and
+    its best return, and the time of the side tasks (evaluations, checkpoints) that the
+    throughput leaves out; a resumed run starts from its checkpoint's ``saved`` state."""
+
+    def __init__(self, algo, agents: list[str], out: Path, board, evaluate, saved) -> None:
+        self.algo, self.agents, self.out, self.board = algo, agents, out, board
+        self._evaluate = evaluate
+        self.history, self.best, self.resumed_from = [], -np.inf, None
+        if saved is not None:
+            self.history, self.best = list(saved["history"]), saved["best"]
+            self.resumed_from = int(saved["agent_steps"])
+        self.agent_steps = self.resumed_from or 0
+        self.side_s = {"evaluation_s": 0.0, "checkpoint_s": 0.0}
+
+    def state(self) -> dict:
+        """The ``coop_state.pkl`` of a checkpoint."""
+        return {
+            "rng": rng_state(),
+            "history": self.history,
+            "best": self.best,
+            "agent_steps": self.agent_steps,
+        }
+
+    def evaluation(self) -> None:
+        """Evaluate the deterministic policy, log and keep the row; save the best model."""
+        t0 = time.perf_counter()
+        steps = self.agent_steps
+        row = self._evaluate(RllibPolicy.from_algorithm(self.algo, self.agents), steps)
+        self.board.write({f"eval/{k}": v for k, v in row.items() if k != "timesteps"}, steps)
+        self.history.append(row)
+        (self.out / "evaluations.json").write_text(json.dumps(self.history, indent=2))
+        if row["return_mean"] > self.best:
+            self.best = row["return_mean"]
+            _save(self.algo, self.out / "best_model", self.state())
+        self.side_s["evaluation_s"] += time.perf_counter() - t0
+
+    def checkpoint(self) -> None:
+        t0 = time.perf_counter()
+        _save(self.algo, self.out / "checkpoints" / f"rllib_{self.agent_steps}_steps", self.state())
+        self.side_s["checkpoint_s"] += time.perf_counter() - t0
+
+
+def _restore(algo, checkpoint: Path, saved: dict) -> None:
+    """The checkpoint's algorithm state into ``algo``, then the driver's generators."""
+    try:
+        algo.restore_from_path(str(checkpoint))
+    except Exception as error:  # RLlib raises many kinds; the files were verified
+        raise CheckpointError(
+            f"checkpoint {checkpoint} does not restore into this run's algorithm "
+            f"({type(error).__name__}: {error})"
+        ) from error
+    set_rng_state(saved["rng"])
+
+
+class _Loop(NamedTuple):
+    """The training loop's throughput accounting (module docstring)."""
+
+    wall_s: float  # [s] the loop, side tasks left out
+    env_steps: int  # environment steps the loop sampled
+    collect_s: float  # [s] the iterations without the learner's update
+    collected: int  # environment steps sampled in those
+    update_s: float  # [s] the learner's updates
+
+
+def _train_loop(algo, driver: _Driver, timesteps: int, entry: dict) -> _Loop:
+    """``algo.train()`` until ``timesteps`` agent steps, with the periodic evaluations and
+    checkpoints of ``entry``; logs each iteration's scalars and throughput."""
+    every_eval = max(int(entry["eval_every"]), 1)
+    every_checkpoint = max(int(entry["checkpoint_every"]), 1)
+    next_eval = (driver.agent_steps // every_eval + 1) * every_eval
+    next_checkpoint = (driver.agent_steps // every_checkpoint + 1) * every_checkpoint
+    side_s = driver.side_s
+    if entry["eval_episodes"] and not driver.history:
+        driver.evaluation()  # step 0: the starting policy
+    env_steps0 = None
+    collect_s, collected = 0.0, 0
+    update_s = _time_updates(algo)
+    wall0 = time.perf_counter()
+    while driver.agent_steps < timesteps:
+        t0, update0 = time.perf_counter(), update_s[0]
+        result = algo.train()
+        iteration_s = time.perf_counter() - t0
+        driver.agent_steps = agent_steps = _agent_steps(result)
+        env_steps = int(result["env_runners"]["num_env_steps_sampled_lifetime"])
+        sampled = int(result["env_runners"].get("num_env_steps_sampled", 0))
+        if env_steps0 is None:
+            env_steps0 = env_steps - sampled
+        # the iteration without the learner's update: sampling, weight broadcast, metrics
+        collect_s += iteration_s - (update_s[0] - update0)
+        collected += sampled
+        wall = time.perf_counter() - wall0 - sum(side_s.values())
+        throughput = {
+            "throughput/env_steps_per_s": (env_steps - env_steps0) / max(wall, 1e-9),
+            "throughput/collect_env_steps_per_s": collected / max(collect_s, 1e-9),
+            "throughput/iteration_s": iteration_s,
+            "throughput/update_s": update_s[0] - update0,
+        }
+        driver.board.write({**_scalars(result), **throughput}, agent_steps)
+        if entry["eval_episodes"] and agent_steps >= next_eval:
+            next_eval = (agent_steps // every_eval + 1) * every_eval
+            driver.evaluation()
+        if agent_steps >= next_checkpoint:
+            next_checkpoint = (agent_steps // every_checkpoint + 1) * every_checkpoint
+            driver.checkpoint()
+    wall = time.perf_counter() - wall0 - sum(side_s.values())
+    env_steps_run = 0 if env_steps0 is None else env_steps - env_steps0
+    return _Loop(wall, env_steps_run, collect_s, collected, update_s[0])
+
+
 def train_rllib(
     args,
     entry: dict,
@@ -656,83 +767,12 @@ def train_rllib(
         )
         algo = config.build_algo()
         agents = [f"humanoid_{i}" for i in range(int(env_kwargs["n_robots"]))]
-        history, best, resumed_from = [], -np.inf, None
         if checkpoint is not None:
-            try:
-                algo.restore_from_path(str(checkpoint))
-            except Exception as error:  # RLlib raises many kinds; the files were verified
-                raise CheckpointError(
-                    f"checkpoint {checkpoint} does not restore into this run's algorithm "
-                    f"({type(error).__name__}: {error})"
-                ) from error
-            set_rng_state(saved["rng"])
-            history, best = list(saved["history"]), saved["best"]
-            resumed_from = int(saved["agent_steps"])
+            _restore(algo, checkpoint, saved)
         board = _Board(out / "tb")
-        agent_steps = resumed_from or 0
-        every_eval = max(int(entry["eval_every"]), 1)
-        every_checkpoint = max(int(entry["checkpoint_every"]), 1)
-        next_eval = (agent_steps // every_eval + 1) * every_eval
-        next_checkpoint = (agent_steps // every_checkpoint + 1) * every_checkpoint
-        side_s = {"evaluation_s": 0.0, "checkpoint_s": 0.0}
-
-        def state() -> dict:
-            return {
-                "rng": rng_state(),
-                "history": history,
-                "best": best,
-                "agent_steps": agent_steps,
-            }
-
-        def evaluation() -> None:
-            nonlocal best
-            t0 = time.perf_counter()
-            row = evaluate(RllibPolicy.from_algorithm(algo, agents), agent_steps)
-            board.write({f"eval/{k}": v for k, v in row.items() if k != "timesteps"}, agent_steps)
-            history.append(row)
-            (out / "evaluations.json").write_text(json.dumps(history, indent=2))
-            if row["return_mean"] > best:
-                best = row["return_mean"]
-                _save(algo, out / "best_model", state())
-            side_s["evaluation_s"] += time.perf_counter() - t0
-
-        if entry["eval_episodes"] and not history:
-            evaluation()  # step 0: the starting policy
-        env_steps0 = None
-        collect_s, collected = 0.0, 0
-        update_s = _time_updates(algo)
-        wall0 = time.perf_counter()
-        while agent_steps < args.timesteps:
-            t0, update0 = time.perf_counter(), update_s[0]
-            result = algo.train()
-            iteration_s = time.perf_counter() - t0
-            agent_steps = _agent_steps(result)
-            env_steps = int(result["env_runners"]["num_env_steps_sampled_lifetime"])
-            sampled = int(result["env_runners"].get("num_env_steps_sampled", 0))
-            if env_steps0 is None:
-                env_steps0 = env_steps - sampled
-            # the iteration without the learner's update: sampling, weight broadcast, metrics
-            collect_s += iteration_s - (update_s[0] - update0)
-            collected += sampled
-            wall = time.perf_counter() - wall0 - sum(side_s.values())
-            throughput = {
-                "throughput/env_steps_per_s": (env_steps - env_steps0) / max(wall, 1e-9),
-                "throughput/collect_env_steps_per_s": collected / max(collect_s, 1e-9),
-                "throughput/iteration_s": iteration_s,
-                "throughput/update_s": update_s[0] - update0,
-            }
-            board.write({**_scalars(result), **throughput}, agent_steps)
-            if entry["eval_episodes"] and agent_steps >= next_eval:
-                next_eval = (agent_steps // every_eval + 1) * every_eval
-                evaluation()
-            if agent_steps >= next_checkpoint:
-                t0 = time.perf_counter()
-                next_checkpoint = (agent_steps // every_checkpoint + 1) * every_checkpoint
-                _save(algo, out / "checkpoints" / f"rllib_{agent_steps}_steps", state())
-                side_s["checkpoint_s"] += time.perf_counter() - t0
-        wall = time.perf_counter() - wall0 - sum(side_s.values())
-        _save(algo, out / "model", state())
-        env_steps_run = 0 if env_steps0 is None else env_steps - env_steps0
+        driver = _Driver(algo, agents, out, board, evaluate, saved)
+        loop = _train_loop(algo, driver, args.timesteps, entry)
+        _save(algo, out / "model", driver.state())
     finally:
         torch.set_num_threads(threads)
         if board is not None:
@@ -741,27 +781,33 @@ def train_rllib(
             algo.stop()
         if started:
             ray.shutdown()
+    summary = _summary(driver, section, resolved, cluster, loop)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def _summary(driver: _Driver, section: dict, resolved: dict, cluster: dict, loop: _Loop) -> dict:
+    """``summary.json`` (module docstring)."""
     copies = max(section["num_env_runners"], 1) * resolved["num_envs"]
-    summary = {
+    n_agents = len(driver.agents)
+    return {
         "backend": "rllib",
-        "resumed_from": resumed_from,
-        "agent_steps": agent_steps,
-        "env_steps": agent_steps // len(agents),
+        "resumed_from": driver.resumed_from,
+        "agent_steps": driver.agent_steps,
+        "env_steps": driver.agent_steps // n_agents,
         "num_env_runners": section["num_env_runners"],
         "num_envs": resolved["num_envs"],
         "policies": section["policies"],
         "critic": section["critic"],
-        "slots": copies * len(agents),
+        "slots": copies * n_agents,
         "device": resolved["device"],
         "ray": cluster,
-        "wall_s": wall,
-        "evaluation_s": side_s["evaluation_s"],
-        "checkpoint_s": side_s["checkpoint_s"],
-        "env_steps_per_s": env_steps_run / max(wall, 1e-9),
-        "collect_env_steps_per_s": collected / max(collect_s, 1e-9),
-        "collect_s": collect_s,
-        "update_s": update_s[0],
-        "evaluations": history,
+        "wall_s": loop.wall_s,
+        "evaluation_s": driver.side_s["evaluation_s"],
+        "checkpoint_s": driver.side_s["checkpoint_s"],
+        "env_steps_per_s": loop.env_steps / max(loop.wall_s, 1e-9),
+        "collect_env_steps_per_s": loop.collected / max(loop.collect_s, 1e-9),
+        "collect_s": loop.collect_s,
+        "update_s": loop.update_s,
+        "evaluations": driver.history,
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    return summary
