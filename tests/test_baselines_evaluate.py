@@ -14,9 +14,13 @@ from baselines.evaluate import run_carry
 
 def test_run_stops_at_the_first_fall_or_instability():
     # an absurd push ends the run early, reported, never as an exception
+    # (measured: the push at 0.423 s topples robot A at 0.505 s, robot B still stands)
     result = run_carry(duration=1.0, seed=0, push_force=2e4)
-    assert result["fell"] or result["unstable"]
-    assert result["sim_s"] < 1.0
+    assert result["fell"] and not result["unstable"]
+    falls = [r["time_of_fall_s"] for r in result["robots_metrics"] if r["fell"]]
+    # the run ends at the control period of the first fall, after the push began
+    assert result["sim_s"] == pytest.approx(min(falls))
+    assert result["push"]["time_s"] < result["sim_s"] < result["push"]["time_s"] + 0.2
     assert result["controller_us_per_step"] > 0
 
 
