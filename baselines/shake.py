@@ -11,8 +11,10 @@ lift it 2 cm, the support drops away, then the box is shaken along x, y and z an
 x, y and z (:class:`~coop_envs.dualarm.trajectory.ShakeTrajectory`). ``--seed`` draws the real
 mass (× U(0.9, 1.1)) and palm friction (× U(0.8, 1.2)), which the controller does not know.
 The JSON holds the metrics of :func:`~coop_envs.dualarm.episode.summarise` (``dropped``,
-``fell``, ``slip_max_m``, ``cone_margin_min_N``, object errors, CoM error, ZMP margin,
-controller cost) and the configuration; ``--plot`` writes the Fig. 6.33-style figure.
+``not_lifted``, ``fell``, ``slip_max_m``, ``slip_rotation_max_rad``, ``cone_margin_min_N``,
+object errors, CoM error, ZMP margin, controller cost) and the configuration; ``--plot`` writes
+the Fig. 6.33-style figure. Exit status 1 when the run ended early (a drop, a box not lifted,
+a fall, an instability or a QP failure).
 """
 
 from __future__ import annotations
@@ -60,7 +62,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 def main(argv=None) -> int:
-    """Run one shake; print and write the metrics. Exit status 1 on a drop, fall or failure."""
+    """Run one shake; print and write the metrics. Exit status 1 when it ended early."""
     args = parse_args(argv)
     config = EpisodeConfig(
         seed=args.seed,

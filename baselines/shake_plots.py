@@ -3,6 +3,11 @@
 Top row: desired against actual object position, velocity, orientation (rotation vector) and
 angular velocity, all in {W}. Bottom row: arm joint velocities, palm forces in the sensor frames
 {H_j} (wrist F/T), object position/orientation errors, CoM and base errors, palm slip.
+
+Every panel shades the grasp settle (:data:`~coop_envs.dualarm.episode.SETTLE_S`, the squeeze
+rising on the box at rest: the arms' first transient and the palm forces' rise from zero) and
+scales its y-axis to the data after it, as the other baselines' plots do
+(:func:`baselines.plots.shade_settle`, :func:`baselines.plots.scale_to_settled`).
 """
 
 from __future__ import annotations
@@ -10,6 +15,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
+from baselines.plots import scale_to_settled, shade_settle
+from coop_envs.dualarm.episode import SETTLE_S
 
 __all__ = ["plot_shake"]
 
@@ -44,9 +52,12 @@ def plot_shake(records, directory, title: str = "") -> list[Path]:
         ax.set_title(f"object {name}", fontsize=9)
     axes[0, 0].legend(fontsize=7, title="solid: actual, dashed: desired", title_fontsize=7)
     slip = stack("slip") * 1e3
-    axes[0, 4].plot(t, slip[:, 0], label="right", lw=0.8)
-    axes[0, 4].plot(t, slip[:, 1], label="left", lw=0.8)
-    axes[0, 4].set_title("palm slip relative to the object [mm]", fontsize=9)
+    turn = stack("slip_rotation") * 1e3
+    axes[0, 4].plot(t, slip[:, 0], color="tab:blue", label="right [mm]", lw=0.8)
+    axes[0, 4].plot(t, slip[:, 1], color="tab:orange", label="left [mm]", lw=0.8)
+    axes[0, 4].plot(t, turn[:, 0], ":", color="tab:blue", label="right, about n [mrad]", lw=0.8)
+    axes[0, 4].plot(t, turn[:, 1], ":", color="tab:orange", label="left, about n [mrad]", lw=0.8)
+    axes[0, 4].set_title("palm slip relative to the object", fontsize=9)
     axes[0, 4].legend(fontsize=7)
     arms = stack("arm_velocity")
     axes[1, 0].plot(t, arms, lw=0.5)
@@ -72,6 +83,9 @@ def plot_shake(records, directory, title: str = "") -> list[Path]:
     for ax in axes[1]:
         ax.set_xlabel("t [s]")
     for ax in axes.ravel():
+        shown = [(line.get_xdata(), line.get_ydata()) for line in ax.get_lines()]
+        shade_settle(ax, SETTLE_S, "grasp settle")
+        scale_to_settled(ax, shown, SETTLE_S)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
     if title:

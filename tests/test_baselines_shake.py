@@ -8,6 +8,7 @@ from baselines import shake
 
 
 def test_short_run_writes_json_and_plot(tmp_path):
+    """To 0.1 s past the lift: the exit status, the JSON's metrics and the figure."""
     status = shake.main(
         [
             "--squeeze",
@@ -19,15 +20,17 @@ def test_short_run_writes_json_and_plot(tmp_path):
             "--plot",
             str(tmp_path / "plots"),
             "--stop-after",
-            "0.1",
+            "0.9",
         ]
     )
     metrics = json.loads((tmp_path / "m.json").read_text())
     assert status == 0
     for key in (
         "dropped",
+        "not_lifted",
         "fell",
         "slip_max_m",
+        "slip_rotation_max_rad",
         "cone_margin_min_N",
         "object_position_error_max_m",
         "object_orientation_error_max_rad",
@@ -36,7 +39,9 @@ def test_short_run_writes_json_and_plot(tmp_path):
     ):
         assert key in metrics
     assert set(metrics["slip_max_m"]) == {"right", "left"}
-    assert not metrics["dropped"] and not metrics["fell"]
+    # 0.9 s: past t_lift (0.8 s), where the box must be off its support and the support drops
+    assert metrics["completed"] and not metrics["not_lifted"] and not metrics["dropped"]
+    assert max(metrics["slip_max_m"].values()) < 1e-3
     assert (tmp_path / "plots" / "shake_fig6_33.png").stat().st_size > 10_000
 
 
