@@ -726,10 +726,182 @@ class IKRequest(NamedTuple):
     iterations: int
 
 
-def step_batch(requests) -> list[IKResult]:
-    """The per-period IK of R robots: each request's :meth:`WholeBodyIK.step` with
-    ``final_errors`` False, in request order (the robots' models and data are their own)."""
-    return [
-        r.ik._run(r.q, r.targets, r.iterations, tolerance=None, final_errors=False)
+def _batchable(requests) -> bool:
+    """Whether the requests share what :func:`step_batch` stacks: the model's sizes, the
+    weights, the damping, the posture weight and the number of iterations."""
+    first = requests[0]
+    ik0 = first.ik
+    return all(
+        r.ik.nv == ik0.nv
+        and r.iterations == first.iterations
+        and r.ik.damping == ik0.damping
+        and r.ik.posture_weight == ik0.posture_weight
+        and np.array_equal(r.ik._weight_rows, ik0._weight_rows)
         for r in requests
-    ]
+    )
+
+
+def step_batch(requests) -> list[IKResult]:
+    """The per-period IK of R robots, each request's :meth:`WholeBodyIK.step` with
+    ``final_errors`` False, as one pass over (R, …) arrays.
+
+    Per update, Pinocchio runs each robot's kinematics and Jacobians into preallocated (R, …)
+    arrays (it has no batched API: a tight loop of compiled calls, with ``log3``/``Jlog3`` per
+    task block); the task errors, the stacked Jacobian of (6.89) and the damped least-squares
+    normal equations are then computed once for all robots; the LAPACK solves (the null-space
+    projector, the box QP) and ``integrate`` stay per robot, as compiled calls. The result of
+    each robot is that of its own :meth:`WholeBodyIK.step` bit for bit (``tests/test_robot_ik.py``).
+    Requests that do not share sizes, weights and iterations are solved one by one.
+    """
+    if not requests:
+        return []
+    if len(requests) == 1 or not _batchable(requests):
+        return [
+            r.ik._run(r.q, r.targets, r.iterations, tolerance=None, final_errors=False)
+            for r in requests
+        ]
+    iks = [r.ik for r in requests]
+    qs = [np.array(r.q, dtype=float) for r in requests]
+    references, stance_world = [], []
+    for ik, q, request in zip(iks, qs, requests, strict=True):
+        ik._forward(q, with_jacobians=True)
+        reference = ik._references(q, ik._check_targets(request.targets))
+        references.append(reference)
+        stance_world.append(ik.data.oMf[reference[0]].copy())
+    batch = _IKBatch(iks, references)
+    errors = saturated = None
+    for k in range(requests[0].iterations):
+        if k > 0:
+            for ik, q in zip(iks, qs, strict=True):
+                ik._forward(q, with_jacobians=True)
+        errors, jacobian = batch.evaluate()
+        qs, saturated = batch.update(qs, errors, jacobian)
+    results = []
+    for r, (ik, q, reference, world) in enumerate(
+        zip(iks, qs, references, stance_world, strict=True)
+    ):
+        pin.framesForwardKinematics(ik.model, ik.data, q)  # {F_st} at q, for the pin
+        results.append(
+            IKResult(
+                q=ik._pin_stance(q, reference[0], world),
+                errors=errors[r].copy(),
+                iterations=requests[0].iterations,
+                converged=False,
+                saturated=saturated[r],
+            )
+        )
+    return results
+
+
+class _IKBatch:
+    """The array half of :func:`step_batch` for R robots whose kinematics are in their IK's
+    data: :meth:`WholeBodyIK._evaluate` and :meth:`WholeBodyIK._update` with a leading robot
+    axis, the same operations in the same order."""
+
+    def __init__(self, iks: list[WholeBodyIK], references: list) -> None:
+        self.iks = iks
+        r, ik0 = len(iks), iks[0]
+        nv, na = ik0.nv, ik0.na
+        self.rows = np.arange(r)[:, None]
+        self.frame_ids = [
+            (
+                reference[0],
+                ik.frame_ids["waist"],
+                reference[1],
+                ik.frame_ids["left_hand"],
+                ik.frame_ids["right_hand"],
+            )
+            for ik, reference in zip(iks, references, strict=True)
+        ]
+        self.position_des = np.stack([reference[2] for reference in references])  # (R, 4, 3)
+        self.rotation_des = np.stack([reference[3] for reference in references])  # (R, 4, 3, 3)
+        # reference frame of each of the four blocks: stance (0) or waist (1) for held hands
+        self.reference = np.zeros((r, 4), dtype=int)
+        self.reference[:, 2:] = np.stack([reference[4] for reference in references])
+        self.homogeneous = np.empty((r, 5, 4, 4))
+        self.com = np.empty((r, 3))
+        self.frame_jacobians = np.empty((r, 5, 6, nv))
+        self.point_jacobians = np.empty((r, 4, 3, nv))
+        self.errors = np.empty((r, 4, 2, 3))
+        self.jacobian = np.empty((r, 4, 2, 3, nv))
+        self.jlog = np.empty((r, 4, 3, 3))
+        self.weights = ik0._weight_rows  # (24,)
+        self.damping_sq = ik0.damping**2
+        self.posture_sq = ik0.posture_weight**2
+        self.diagonal = (slice(None), *np.diag_indices(na))
+        self.lower = np.stack([ik.lower_limits for ik in iks])  # (R, na)
+        self.upper = np.stack([ik.upper_limits for ik in iks])
+        self.dq = np.zeros(nv)
+
+    def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
+        """Errors (R, 24) and Jacobians (R, 24, nv) at each robot's kinematics."""
+        homogeneous, com = self.homogeneous, self.com
+        frame_jacobians = self.frame_jacobians
+        for r, (ik, frame_ids) in enumerate(zip(self.iks, self.frame_ids, strict=True)):
+            model, data = ik.model, ik.data
+            for k, frame_id in enumerate(frame_ids):
+                homogeneous[r, k] = data.oMf[frame_id].homogeneous
+                frame_jacobians[r, k] = pin.getFrameJacobian(model, data, frame_id, _LWA)
+            com[r] = data.com[0]
+            self.point_jacobians[r, 0] = data.Jcom
+        rows, reference = self.rows, self.reference
+        rotations = homogeneous[:, :, :3, :3]  # (R, 5, 3, 3)
+        origins = homogeneous[:, :, :3, 3]  # (R, 5, 3)
+        points = origins[:, 1:].copy()  # (R, 4, 3) CoM, swing, hands
+        points[:, 0] = com
+        bodies = rotations[:, 1:]  # (R, 4, 3, 3) waist, swing, hands
+        ref_rotation = rotations[rows, reference]  # (R, 4, 3, 3)
+        ref_rotation_t = ref_rotation.transpose(0, 1, 3, 2)
+        bodies_t = bodies.transpose(0, 1, 3, 2)
+        offset = points - origins[rows, reference]  # (R, 4, 3) [m], in {W}
+        errors = self.errors
+        errors[:, :, 0] = self.position_des - (ref_rotation_t @ offset[..., None])[..., 0]
+        error_rotation = bodies_t @ ref_rotation @ self.rotation_des
+        jlog = self.jlog
+        for r in range(len(self.iks)):
+            for k in range(4):
+                errors[r, k, 1] = pin.log3(error_rotation[r, k])
+                jlog[r, k] = pin.Jlog3(error_rotation[r, k])
+        point_jacobians = self.point_jacobians
+        point_jacobians[:, 1:] = frame_jacobians[:, 2:, :3]
+        ref_linear = frame_jacobians[rows, reference, :3]  # (R, 4, 3, nv)
+        ref_angular = frame_jacobians[rows, reference, 3:]  # (R, 4, 3, nv)
+        offset_skew = (offset @ _SKEW_GENERATORS).reshape(*offset.shape[:2], 3, 3)
+        jacobian = self.jacobian
+        jacobian[:, :, 0] = ref_rotation_t @ (
+            point_jacobians - ref_linear + offset_skew @ ref_angular
+        )
+        jacobian[:, :, 1] = (jlog @ error_rotation.transpose(0, 1, 3, 2) @ bodies_t) @ (
+            frame_jacobians[:, 1:, 3:] - ref_angular
+        )
+        r = len(self.iks)
+        return errors.reshape(r, _N_ROWS), jacobian.reshape(r, _N_ROWS, -1)
+
+    def update(self, qs, errors, jacobian):
+        """One damped, limit-constrained least-squares update of every robot's actuated
+        joints: the new configurations (a list) and the saturation masks (R, na)."""
+        w = self.weights
+        jacobian_weighted = w[:, None] * jacobian[:, :, _NV_ROOT:]  # (R, 24, na)
+        weighted_t = jacobian_weighted.transpose(0, 2, 1)
+        hessian = weighted_t @ jacobian_weighted
+        hessian[self.diagonal] += self.damping_sq
+        gradient = (weighted_t @ (w * errors)[:, :, None])[:, :, 0]
+        lower, upper = self.lower.copy(), self.upper.copy()
+        saturated = np.empty(lower.shape, dtype=bool)
+        out = []
+        for r, (ik, q) in enumerate(zip(self.iks, qs, strict=True)):
+            h, g = hessian[r], gradient[r]
+            if self.posture_sq > 0.0:
+                projector = _null_space_projector(jacobian_weighted[r])
+                toward_nominal = pin.difference(ik.model, q, ik.nominal_posture)[_NV_ROOT:]
+                h += self.posture_sq * projector
+                g += self.posture_sq * (projector @ toward_nominal)
+            q_joints = q[ik._limited_q]
+            lower[r, ik._limited_v] -= q_joints
+            upper[r, ik._limited_v] -= q_joints
+            step, saturated[r] = _box_qp(h, g, lower[r], upper[r], 4 * ik.na + 10)
+            self.dq[_NV_ROOT:] = step
+            q_new = pin.integrate(ik.model, q, self.dq)
+            q_new[ik._limited_q] = np.clip(q_new[ik._limited_q], ik._clip_lower, ik._clip_upper)
+            out.append(q_new)
+        return out, saturated
