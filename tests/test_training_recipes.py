@@ -1,12 +1,12 @@
 """The recipe files beside ppo.yaml: each is ppo.yaml with the overrides its run used, so the
-command in docs/design.md and the file train the same thing."""
+command in docs/experiments/carry-v1-round-6.md and the file train the same thing."""
 
 from __future__ import annotations
 
 from coop_envs.envs import EnvConfig
 from training.train import DEFAULT_CONFIG, load_config
 
-# the sixth round's run I (docs/design.md, "Training on carry_v1: the sixth round")
+# the sixth round's run I (docs/experiments/carry-v1-round-6.md)
 FORCE_X_OVERRIDES = [
     "n_envs=1",
     "eval_episodes=3",

@@ -18,8 +18,8 @@ Why: a component whose bound is zero still has exploration noise, and PPO's prob
 its clipping and its KL early stop count every component. With 22 components of which a few
 act, most of each update's trust region goes to the noise of the ones that do nothing. And the
 constant that lowers the touch-down spike most needs opposite signs on the two agents of a
-label, which a shared policy started at zero did not find (docs/design.md, "Training on
-carry_v1: the second round" and "the third round").
+label, which a shared policy started at zero did not find (docs/experiments/carry-v1-round-2.md
+and carry-v1-round-3.md).
 """
 
 from __future__ import annotations

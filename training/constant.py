@@ -21,8 +21,8 @@ a constant is measured on the interface a policy is trained on. The table and th
 
 Why it exists: a constant residual is a retuned analytic controller, not a learned one. It is
 the reference that says how much of a learned residual's gain a state-independent offset
-already gives, and so how much is left for timing and state (docs/design.md, "Training on
-carry_v1: the second round", "A constant residual").
+already gives, and so how much is left for timing and state
+(docs/experiments/carry-v1-round-2.md, "A constant residual").
 """
 
 from __future__ import annotations

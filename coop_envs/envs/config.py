@@ -127,13 +127,13 @@ class EnvConfig:
         internal_spike_power: exponent p ≥ 1 of the spike term, −((e − deadband)⁺/scale)^p.
             1 (the default) sums the exceedances, which weighs a long spike like a high one;
             2 weighs the highest spikes most and so ranks policies much as the episode's peak
-            does (docs/design.md, "Training on carry_v1: the sixth round");
+            does (docs/experiments/carry-v1-round-6.md);
         internal_rate_scale: rate of the internal-force error that costs 1 [N/s].
         zmp_margin_cap: margin beyond which there is no more reward [m]. The carry walks at
             minimum margins of 40–60 mm, so with the default 0.03 the term is the same at
             every step of a normal carry and only a near-fall moves it; 0.07 (about the
-            sole's half width) makes it grade the margin itself (docs/design.md, "Training
-            on carry_v1: the fifth round");
+            sole's half width) makes it grade the margin itself
+            (docs/experiments/carry-v1-round-5.md);
         zmp_negative_slope: penalty per ``zmp_margin_cap`` of ZMP outside the polygon, which
             saturates there [–].
 

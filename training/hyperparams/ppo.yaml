@@ -55,7 +55,7 @@ carry_v1:
     # (1/(1 − gamma) = 20 decisions of 20 ms) lowers the variance of the advantages against
     # the 2 s of gamma 0.99. The internal-force setpoint acts through the force loop (≈ 2 s),
     # beyond it: the fifth and sixth rounds trained that lever with gamma 0.99 and gae_lambda
-    # 0.98 (ppo_force_x.yaml; docs/design.md, "Training on carry_v1: the sixth round")
+    # 0.98 (ppo_force_x.yaml; docs/experiments/carry-v1-round-6.md)
     gamma: 0.95
     gae_lambda: 0.9
     clip_range: 0.2

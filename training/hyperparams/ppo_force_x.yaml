@@ -1,4 +1,4 @@
-# The sixth round's recipe (docs/design.md, "Training on carry_v1: the sixth round"): PPO on
+# The sixth round's recipe (docs/experiments/carry-v1-round-6.md): PPO on
 # the internal-force setpoint along x alone, started from a constant 8 N offset against the
 # touch-down spike, with a reward that ranks policies as the episode's F^I peak does.
 #   python -m training.train --config training/hyperparams/ppo_force_x.yaml --robots 2 \
