@@ -8,6 +8,7 @@ and tests.
 * **Internal wrench**: peak and RMS of ‖f^I − f^I_des‖ [N] and ‖m^I − m^I_des‖ [N·m] over an
   episode, and the spike count (samples whose internal-force error exceeds a threshold).
 * **Tracking**: object position [m] and orientation [rad] error against the reference.
+* **Settle time** (:data:`SETTLE_S`): every metric counts from it on.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from coop_envs._validation import ShapeError, as_finite_array
 from coop_envs.spatial import check_rotation, so3_log
 
 __all__ = [
+    "SETTLE_S",
     "FallCriterion",
     "InternalWrenchStats",
     "ZmpMarginStats",
@@ -28,6 +30,12 @@ __all__ = [
     "torso_tilt",
     "zmp_margin_stats",
 ]
+
+
+SETTLE_S = 0.3
+"""Metrics count from this time on [s] (docs/design.md, "Settle time"): the grasp's contacts and
+welds settle first (≈ 450 N internal-force transient in the carry, a sole landing; the palms'
+squeeze in the §6.5 shake), which is neither standing nor carrying."""
 
 
 @dataclass(frozen=True)

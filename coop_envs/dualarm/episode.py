@@ -36,7 +36,7 @@ from coop_envs.dualarm.object_model import ObjectModel
 from coop_envs.dualarm.scene import OBJECT_INERTIA, OBJECT_MASS, ShakeScene, ShakeSceneConfig
 from coop_envs.dualarm.trajectory import ObjectReference, ShakeTrajectory
 from coop_envs.dualarm.wrench_qp import WrenchQPError
-from coop_envs.metrics import FallCriterion
+from coop_envs.metrics import SETTLE_S, FallCriterion
 from coop_envs.robot import constants as C
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.sensors import SensorReadout
@@ -45,7 +45,6 @@ from coop_envs.walking.support import SoleGeometry, zmp_margin
 
 __all__ = ["EpisodeConfig", "PeriodRecord", "ShakeEpisode", "randomisation", "run_shake"]
 
-SETTLE_S = 0.3  # docs/design.md "Settle time"
 DROP_SLIP_M = 0.03
 DROP_NO_CONTACT_S = 0.05
 LIFTED_FRACTION = 0.5  # of the planned lift, at t_lift (module doc, ``not_lifted``)

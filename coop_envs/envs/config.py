@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, fields
 
 from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
 from coop_envs.cooperation.path import PathError, make_path
+from coop_envs.metrics import SETTLE_S
 from coop_envs.sim.scene import ConfigError, SceneConfig
 
 __all__ = [
@@ -173,7 +174,7 @@ class EnvConfig:
     control_period: float = 0.005
     decision_period: float = 0.02
     residual_mode: str = "hold"
-    settle_time: float = 0.3
+    settle_time: float = SETTLE_S
     carry_config: CarryConfig | None = None
     hand_position_bound: float | tuple[float, float, float] = (5e-4, 5e-4, 1e-4)
     hand_rotation_bound: float = 2e-3

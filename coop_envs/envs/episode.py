@@ -24,14 +24,10 @@ from dataclasses import asdict
 
 import numpy as np
 
-from coop_envs.metrics import internal_wrench_stats, orientation_error, zmp_margin_stats
+from coop_envs.metrics import SETTLE_S, internal_wrench_stats, orientation_error, zmp_margin_stats
 from coop_envs.walking.support import support_polygon
 
 __all__ = ["SETTLE_S", "EpisodeLog", "episode_metrics"]
-
-SETTLE_S = 0.3
-"""Metrics count from this time on [s]: the grasp keyframe's contacts and welds settle first
-(≈450 N internal-force transient, a sole landing), which is neither standing nor carrying."""
 
 
 class EpisodeLog:
