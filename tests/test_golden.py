@@ -29,12 +29,12 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 import os
 
 import numpy as np
 import pytest
 from golden import record as golden
+from golden.metric_tree import mismatches as metric_mismatches
 
 from coop_envs.envs.config import EnvConfig
 
@@ -51,8 +51,6 @@ FIRST_SECOND_ATOL = {
     "observations": 1e-5,  # float32, mixed units of order one
     "rewards": 1e-6,
 }
-METRIC_RTOL = 0.01
-METRIC_ATOL = 1e-6  # [m, N, rad, s]: for metrics whose golden value is near zero
 
 bit_for_bit = pytest.mark.skipif(
     not SAME_RELEASES,
@@ -110,34 +108,6 @@ def _assert_close(name: str, got: np.ndarray, rows: int, atol: float) -> None:
             f"{np.nanmax(diff):.3g} > {atol:g}, first at sample {first} "
             f"(got {got[:rows][first]!r}, golden {expected[:rows][first]!r})"
         )
-
-
-def metric_mismatches(got: object, expected: object, path: str = "") -> list[str]:
-    """Where two episode-metric trees differ: numbers beyond ±``METRIC_RTOL`` (or
-    ``METRIC_ATOL`` near zero), anything else (flags, strings, ``None``, keys) unequal."""
-    if isinstance(expected, dict) and isinstance(got, dict):
-        if got.keys() != expected.keys():
-            return [f"{path}: keys {sorted(got)} against {sorted(expected)}"]
-        return [m for k in expected for m in metric_mismatches(got[k], expected[k], f"{path}/{k}")]
-    if isinstance(expected, list) and isinstance(got, list):
-        if len(got) != len(expected):
-            return [f"{path}: {len(got)} entries against {len(expected)}"]
-        return [
-            m
-            for i, (g, e) in enumerate(zip(got, expected, strict=True))
-            for m in metric_mismatches(g, e, f"{path}/{i}")
-        ]
-    numbers = (int, float)
-    if (
-        isinstance(expected, numbers)
-        and isinstance(got, numbers)
-        and not isinstance(expected, bool)
-        and not isinstance(got, bool)
-    ):
-        if math.isclose(got, expected, rel_tol=METRIC_RTOL, abs_tol=METRIC_ATOL):
-            return []
-        return [f"{path}: {got!r} against {expected!r} (±{METRIC_RTOL:.0%})"]
-    return [] if got == expected else [f"{path}: {got!r} against {expected!r}"]
 
 
 def _core_rows_in_first_second(prefix: str) -> int:
@@ -200,3 +170,13 @@ def test_metric_comparison_catches_a_one_percent_change():
     assert metric_mismatches(fallen, golden_metrics) == [
         "/robots_metrics/0/fell: True against False"
     ]
+
+
+@SLOW
+def test_a_recorded_compare_run_is_reproduced():
+    """Seed 0 of the recorded ``--compare`` table, two humanoids, straight, symmetry type, 20 s
+    (``python -m tests.golden.tables`` re-runs them all)."""
+    from golden import tables
+
+    problems, _ = tables.check(2, "straight", "symmetry", 0)
+    assert not problems, "the recorded compare run differs: " + "; ".join(problems)
