@@ -59,7 +59,7 @@ bit_for_bit = pytest.mark.skipif(
     "before a change with python -m tests.golden.record",
 )
 SLOW = pytest.mark.skipif(
-    os.environ.get("COOP_ENVS_SLOW") != "1", reason="slow (~15 s): set COOP_ENVS_SLOW=1"
+    os.environ.get("COOP_ENVS_SLOW") != "1", reason="slow (15–40 s): set COOP_ENVS_SLOW=1"
 )
 CORE_CASES = [
     pytest.param(n, c, marks=[SLOW] if n == 4 and c != "symmetry" else [])
