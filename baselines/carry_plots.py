@@ -1,6 +1,6 @@
 """Plots of the carrying runs, in the layouts of the chapter's Figs. 6.25 and 6.28.
 
-The time-series plots shade the grasp settle (:data:`~coop_envs.envs.episode.SETTLE_S`, the
+The time-series plots shade the grasp settle (:data:`~coop_envs.metrics.SETTLE_S`, the
 samples the metrics skip: the welds pull the hands onto the object) and scale their y-axes to
 the data after it (:func:`baselines.plots.settled_limits`).
 """
@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from baselines.plots import scale_to_settled, shade_settle
-from coop_envs.envs.episode import SETTLE_S
+from coop_envs.metrics import SETTLE_S
 from coop_envs.sim.scene import robot_colour
 
 __all__ = [

@@ -10,7 +10,7 @@
 
 Every time-series plot of the baselines (these and :mod:`baselines.carry_plots`) shades its
 start window, the samples its metrics skip (:func:`shade_settle`: the walk's ``settle_time``,
-the carry's grasp settle :data:`~coop_envs.envs.episode.SETTLE_S`), and scales its y-axis to the
+the carry's grasp settle :data:`~coop_envs.metrics.SETTLE_S`), and scales its y-axis to the
 data after it (:func:`scale_to_settled`, :func:`settled_limits`), so that the impact of the
 first contact does not flatten the run's own scale; lines of the window that leave that scale
 are cut at the frame.

@@ -11,7 +11,7 @@ from baselines.carry_plots import (
     zmp_x_figure,
 )
 from baselines.plots import com_figure, settled_limits, zmp_figure
-from coop_envs.envs.episode import SETTLE_S
+from coop_envs.metrics import SETTLE_S
 
 PERIOD = 0.005
 
