@@ -39,17 +39,23 @@ from coop_envs.controllers.leader_follower import (
     ImpedanceConfig,
     hand_wrench_world,
 )
-from coop_envs.controllers.symmetry import SymmetryConfig, SymmetryLaw, grasp_sticks
+from coop_envs.controllers.symmetry import (
+    LawRequest,
+    SymmetryConfig,
+    SymmetryLaw,
+    grasp_sticks,
+)
+from coop_envs.controllers.symmetry import step_batch as law_step_batch
 from coop_envs.controllers.walking import (
     WalkingCommand,
     WalkingController,
     WalkingControllerConfig,
     WalkingOutput,
-    run_phases,
+    solve_requests,
 )
 from coop_envs.cooperation import InternalWrenchBasis, team_basis
 from coop_envs.cooperation.path import PATH_KINDS, make_path
-from coop_envs.robot.ik import Pose
+from coop_envs.robot.ik import IKRequest, Pose
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.spatial import GRAVITY, so3_exp
 from coop_envs.walking.footsteps import mean_heading, wrap_angle
@@ -65,6 +71,8 @@ __all__ = [
     "TeamResidual",
     "carry_basis",
     "feet_from_hands",
+    "run_team_phases",
+    "solve_team_requests",
 ]
 
 CONTROLLERS = ("symmetry", "position_only", "leader_follower")
@@ -321,6 +329,34 @@ def _planar_inverse(a: np.ndarray) -> np.ndarray:
     return np.array([-c * a[0] - s * a[1], s * a[0] - c * a[1], -a[2]])
 
 
+def solve_team_requests(requests: list) -> list:
+    """The answers to a list of phase requests, in order: each kind solved in one batch, the
+    IK requests by :func:`~coop_envs.controllers.walking.solve_requests`, the law's by
+    :func:`~coop_envs.controllers.symmetry.step_batch`."""
+    answers: list = [None] * len(requests)
+    for kind, solve in ((IKRequest, solve_requests), (LawRequest, law_step_batch)):
+        where = [k for k, r in enumerate(requests) if isinstance(r, kind)]
+        if where:
+            for k, answer in zip(where, solve([requests[k] for k in where]), strict=True):
+                answers[k] = answer
+    unknown = [type(r).__name__ for r, a in zip(requests, answers, strict=True) if a is None]
+    if unknown:
+        raise TypeError(f"no solver for the phase requests {sorted(set(unknown))}")
+    return answers
+
+
+def run_team_phases(phases):
+    """Drive a generator that yields lists of phase requests (:meth:`CarryController.step_phases`,
+    :meth:`~coop_envs.envs.core.CarryCore.command_phases`) with :func:`solve_team_requests`;
+    returns what it returns."""
+    try:
+        requests = next(phases)
+        while True:
+            requests = phases.send(solve_team_requests(list(requests)))
+    except StopIteration as stop:
+        return stop.value
+
+
 def _walk(walkers, readings, commands):
     """Every robot's walking period, its IK solved with the others': a generator that yields
     the robots' IK requests (one list) and returns their :class:`WalkingOutput` in order."""
@@ -572,20 +608,22 @@ class CarryController:
         self, readings: list[RobotReading], residual: TeamResidual | None = None
     ) -> tuple[list[WalkingOutput], CarryDiagnostics]:
         """One control period of the whole team from its robots' readings: :meth:`step_phases`
-        with the team's IK problems solved together (:func:`run_phases`).
+        with the team's IK problems solved together (:func:`run_team_phases`).
 
         Args:
             readings: one :class:`RobotReading` per robot.
             residual: optional residuals on the analytic commands (:class:`TeamResidual`);
                 None or all-None fields reproduce the analytic controller exactly.
         """
-        return run_phases(self.step_phases(readings, residual))
+        return run_team_phases(self.step_phases(readings, residual))
 
     def step_phases(self, readings: list[RobotReading], residual: TeamResidual | None = None):
-        """:meth:`step` as a generator: it yields the list of the robots' IK requests (every
-        robot run up to its whole-body IK, :meth:`WalkingController.step_phases`), takes the
-        list of :class:`IKAnswer` sent back and returns ``(outputs, diagnostics)``. A batch of
-        teams gathers every team's requests into one solve."""
+        """:meth:`step` as a generator: it yields lists of requests and takes the lists of
+        answers sent back (:func:`solve_team_requests`): first the symmetry law's period
+        (:class:`~coop_envs.controllers.symmetry.LawRequest`, the symmetry type only), then the
+        robots' IK requests (every robot run up to its whole-body IK,
+        :meth:`WalkingController.step_phases`); it returns ``(outputs, diagnostics)``. A batch
+        of teams gathers every team's requests of a kind into one solve."""
         if len(readings) != self.n:
             raise ValueError(f"expected {self.n} robot readings, got {len(readings)}")
         residual = self._check_residual(residual)
@@ -602,15 +640,18 @@ class CarryController:
             applied, internal = self.law.measure(hand_positions, hand_rotations, hand_wrenches)
             internal_error = internal - self.law.internal_desired
         else:
-            law = self.law.step(
-                r_des,
-                rot_des,
-                hand_positions,
-                hand_rotations,
-                hand_wrenches,
-                internal_setpoint_offset=residual.internal_setpoint_offsets,
-                force_gain_factors=residual.force_gain_factors,
-            )
+            (law,) = yield [
+                LawRequest(
+                    self.law,
+                    r_des,
+                    rot_des,
+                    hand_positions,
+                    hand_rotations,
+                    hand_wrenches,
+                    residual.internal_setpoint_offsets,
+                    residual.force_gain_factors,
+                )
+            ]
             applied, internal, internal_error = (
                 law.wrench_applied,
                 law.wrench_internal,

@@ -62,7 +62,15 @@ from coop_envs.spatial import (
     wrenches_to_point,
 )
 
-__all__ = ["STICK_TIPS", "SymmetryConfig", "SymmetryLaw", "SymmetryOutput", "grasp_sticks"]
+__all__ = [
+    "STICK_TIPS",
+    "LawRequest",
+    "SymmetryConfig",
+    "SymmetryLaw",
+    "SymmetryOutput",
+    "grasp_sticks",
+    "step_batch",
+]
 
 STICK_TIPS = ("reference", "measured")
 """The sources of the stick tips compared with the desired object pose in (6.83)."""
@@ -490,3 +498,155 @@ class SymmetryLaw:
         force_hand = np.einsum("pij,pj->pi", rot_t, wrench_object[:, :3])
         moment_o = wrench_object[:, 3:] - cross3(offsets, wrench_object[:, :3])
         return np.concatenate([force_hand, np.einsum("pij,pj->pi", rot_t, moment_o)], axis=1)
+
+
+class LawRequest(NamedTuple):
+    """One team's period of the law for :func:`step_batch`: the arguments of
+    :meth:`SymmetryLaw.step` (trusted, as there)."""
+
+    law: SymmetryLaw
+    object_position_desired: np.ndarray  # (3,)
+    object_rotation_desired: np.ndarray  # (3, 3)
+    hand_positions: np.ndarray  # (p, 3)
+    hand_rotations: np.ndarray  # (p, 3, 3)
+    hand_wrenches: np.ndarray  # (p, 6)
+    internal_setpoint_offset: np.ndarray | None = None
+    force_gain_factors: np.ndarray | None = None
+
+
+def _stackable(requests) -> bool:
+    """Whether the teams' laws share what :func:`step_batch` stacks (configuration, team size)
+    and all have their filter started."""
+    law0 = requests[0].law
+    return all(
+        r.law.config == law0.config
+        and r.law.p == law0.p
+        and r.law._ready
+        and (law0.config.wrench_filter <= 0.0 or r.law._filtered_wrenches is not None)
+        for r in requests
+    )
+
+
+def step_batch(requests) -> list[SymmetryOutput]:
+    """:meth:`SymmetryLaw.step` of B teams at once, each team's result bit for bit its own.
+
+    The per-hand work of every team (the stick tips, (6.38) to O, the tip errors of (6.83),
+    the SO(3) logarithms and exponentials, the step bounds, the new references) runs once on
+    (B·p, …) rows; the basis maps (6.65), (6.82), (6.87) and the load-sharing feed-forward are
+    one product per team (a matrix-vector product each, as in :meth:`SymmetryLaw.step`).
+    Teams whose configuration differs, or whose wrench filter starts this period, are stepped
+    one by one."""
+    if not requests:
+        return []
+    if len(requests) == 1 or not _stackable(requests):
+        return [
+            r.law.step(
+                r.object_position_desired,
+                r.object_rotation_desired,
+                r.hand_positions,
+                r.hand_rotations,
+                r.hand_wrenches,
+                internal_setpoint_offset=r.internal_setpoint_offset,
+                force_gain_factors=r.force_gain_factors,
+            )
+            for r in requests
+        ]
+    laws = [r.law for r in requests]
+    law0 = laws[0]
+    cfg, p, b = law0.config, law0.p, len(laws)
+    stick_hand = np.concatenate([law.stick_hand for law in laws])  # (B·p, 3)
+    hand_object = np.concatenate([law.rotation_hand_object for law in laws])  # (B·p, 3, 3)
+
+    def tips_of(positions, rotations):
+        return positions + np.einsum("pij,pj->pi", rotations, stick_hand), rotations @ hand_object
+
+    positions = np.concatenate([r.hand_positions for r in requests])
+    rotations = np.concatenate([r.hand_rotations for r in requests])
+    wrenches = np.concatenate([r.hand_wrenches for r in requests])
+    measured_tips, measured_tip_rotations = tips_of(positions, rotations)
+    if cfg.wrench_filter > 0.0:
+        filtered = np.concatenate([law._filtered_wrenches for law in laws])
+        filtered += law0._filter_blend * (wrenches - filtered)
+        for k, law in enumerate(laws):
+            law._filtered_wrenches = filtered[k * p : (k + 1) * p]
+        wrenches = filtered.copy()
+    centres = measured_tips.reshape(b, p, 3).mean(axis=1)  # (B, 3)
+    offsets = positions - np.repeat(centres, p, axis=0)
+    wrench_object = wrenches_to_point(rotations, offsets, wrenches).reshape(b, 6 * p)
+    splits = [law.basis.split(wrench_object[k]) for k, law in enumerate(laws)]
+    r_des = [r.object_position_desired for r in requests]
+    rot_des = [r.object_rotation_desired for r in requests]
+    if cfg.object_feedback_gain > 0.0:
+        desired = [law._desired_at_measurement for law in laws]
+        error = np.empty((b * p, 6))
+        error[:, :3] = np.repeat(np.array([d[0] for d in desired]), p, axis=0) - measured_tips
+        desired_rotations = np.repeat(np.array([d[1] for d in desired]), p, axis=0)
+        error[:, 3:] = so3_log_many(
+            desired_rotations @ np.transpose(measured_tip_rotations, (0, 2, 1))
+        )
+        error = error.reshape(b, 6 * p)
+        for k, law in enumerate(laws):
+            correction = law._object_correction
+            correction += cfg.object_feedback_gain * (error[k] @ law._object_rows)
+            for rows, bound in zip(
+                (slice(0, 3), slice(3, 6)), cfg.max_object_correction, strict=True
+            ):
+                norm = float(np.linalg.norm(correction[rows]))
+                if norm > bound:
+                    correction[rows] *= bound / norm
+            law._desired_at_measurement = (r_des[k], rot_des[k])
+        corrections = np.array([law._object_correction for law in laws])  # (B, 6)
+        turns = so3_exp_many(corrections[:, 3:])  # (B, 3, 3)
+        r_des = [r_des[k] + corrections[k, :3] for k in range(b)]
+        rot_des = [turns[k] @ rot_des[k] for k in range(b)]
+    references = np.concatenate([law._hand_positions for law in laws])
+    reference_rotations = np.concatenate([law._hand_rotations for law in laws])
+    tips, tip_rotations = tips_of(references, reference_rotations)
+    if cfg.stick_tips == "measured":
+        error_tips, error_rotations = measured_tips, measured_tip_rotations
+    else:
+        error_tips, error_rotations = tips, tip_rotations
+    tip_error = np.empty((b * p, 6))
+    tip_error[:, :3] = np.repeat(np.array(r_des), p, axis=0) - error_tips
+    tip_error[:, 3:] = so3_log_many(
+        np.repeat(np.array(rot_des), p, axis=0) @ np.transpose(error_rotations, (0, 2, 1))
+    )
+    tip_error = tip_error.reshape(b, 6 * p)
+    sticks = np.empty((b, 6 * p))
+    internal_errors = []
+    for k, (law, request) in enumerate(zip(laws, requests, strict=True)):
+        displacement_ai = law.basis.displacement_ai(cfg.position_gain * tip_error[k])
+        internal_desired = law.internal_desired
+        if request.internal_setpoint_offset is not None:
+            internal_desired = internal_desired + request.internal_setpoint_offset
+        internal_error = splits[k][1] - internal_desired
+        internal_errors.append(internal_error)
+        if cfg.force_control:
+            gains = law._force_gains
+            if request.force_gain_factors is not None:
+                gains = gains * np.repeat(request.force_gain_factors, 6)
+            displacement_ai[6:] = -gains * internal_error
+        sticks[k] = law.basis.stick_displacements(displacement_ai)
+    sticks = sticks.reshape(b * p, 6)
+    law0._limit(sticks)
+    new_tips = tips + sticks[:, :3]
+    new_tip_rotations = so3_exp_many(sticks[:, 3:]) @ tip_rotations
+    hand_rotations = new_tip_rotations @ np.transpose(hand_object, (0, 2, 1))
+    hand_positions = new_tips - np.einsum("pij,pj->pi", hand_rotations, stick_hand)
+    outputs = []
+    for k, law in enumerate(laws):
+        rows = slice(k * p, (k + 1) * p)
+        law._hand_rotations = hand_rotations[rows]
+        law._hand_positions = hand_positions[rows]
+        outputs.append(
+            SymmetryOutput(
+                hand_positions=law._hand_positions.copy(),
+                hand_rotations=law._hand_rotations.copy(),
+                wrench_applied=splits[k][0],
+                wrench_internal=splits[k][1],
+                internal_error=internal_errors[k],
+                hand_wrench_feedforward=law.feedforward(None),
+                object_correction=law._object_correction.copy(),
+            )
+        )
+    return outputs

@@ -31,7 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from gymnasium.utils import seeding
 
-from coop_envs.controllers.walking import solve_requests
+from coop_envs.controllers.carry import solve_team_requests
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore, CoreSnapshot
 from coop_envs.envs.observations import agent_roles, ego_soles, observation_size, observe
@@ -102,13 +102,29 @@ def unit_actions(actions, config: EnvConfig, shape: tuple[int, ...], layout: str
     return values
 
 
-def _finish(phases, answers) -> None:
-    """Send a team's IK answers into its :meth:`CarryCore.command_phases`, which then ends."""
-    try:
-        phases.send(answers)
-    except StopIteration:
-        return
-    raise RuntimeError("a team's controller asked for a second IK in one period")
+def _run_rounds(cores: list, phases: list, requests: list) -> None:
+    """Drive the teams' :meth:`CarryCore.command_phases` to their end: each round, every
+    team's pending requests are solved together (one call per kind of request,
+    :func:`~coop_envs.controllers.carry.solve_team_requests`), the round's wall time shared
+    out to the teams' profiles, and the answers sent back."""
+    pending = list(range(len(phases)))
+    while pending:
+        t0 = time.perf_counter()
+        answers = solve_team_requests([r for k in pending for r in requests[k]])
+        share = (time.perf_counter() - t0) / len(pending)
+        first = 0
+        still = []
+        for k in pending:
+            count = len(requests[k])
+            cores[k].profile.totals["controller"] += share
+            try:
+                requests[k] = phases[k].send(answers[first : first + count])
+            except StopIteration:
+                pass
+            else:
+                still.append(k)
+            first += count
+        pending = still
 
 
 def _first_indices(mask: np.ndarray) -> list:
@@ -293,13 +309,10 @@ class CarryBatch:
                 phase = cores[q].command_phases(cores[q].residual(value, yaws[q]))
                 requests.append(next(phase))
                 phases.append(phase)
-            answers = solve_requests([r for team in requests for r in team])
+            _run_rounds([cores[q] for q in live], phases, requests)
             futures = []
-            first = 0
-            for q, phase, team in zip(live, phases, requests, strict=True):
+            for q in live:
                 core = cores[q]
-                _finish(phase, answers[first : first + len(team)])
-                first += len(team)
                 if pool is not None:
                     futures.append(pool.submit(core.advance))
                 else:

@@ -41,8 +41,8 @@ from coop_envs.controllers.carry import (
     RobotReading,
     TeamResidual,
     carry_basis,
+    solve_team_requests,
 )
-from coop_envs.controllers.walking import run_phases
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.observations import own_labels
 from coop_envs.metrics import FallCriterion
@@ -404,14 +404,26 @@ class CarryCore:
 
     def command(self, residual: TeamResidual | None = None) -> None:
         """Steps 1–2: the team controller's servo commands into ``data.ctrl``, the push set
-        (:meth:`command_phases` with this team's IK problems solved on their own)."""
-        run_phases(self.command_phases(residual))
+        (:meth:`command_phases` with this team's requests solved on their own)."""
+        phases = self.command_phases(residual)
+        prof = self.profile.totals
+        try:
+            requests = next(phases)
+            while True:
+                t0 = time.perf_counter()
+                answers = solve_team_requests(list(requests))
+                prof["controller"] += time.perf_counter() - t0
+                requests = phases.send(answers)
+        except StopIteration:
+            return
 
     def command_phases(self, residual: TeamResidual | None = None):
-        """:meth:`command` as a generator: it yields the team's IK requests (a list, one per
-        robot, :meth:`CarryController.step_phases`), takes the list of answers sent back and
-        then writes the commands. :class:`~coop_envs.envs.batch.CarryBatch` gathers every
-        team's requests into one solve."""
+        """:meth:`command` as a generator: it yields the team controller's lists of phase
+        requests (:meth:`CarryController.step_phases`: the law's, then the robots' IK), takes
+        the lists of answers sent back and then writes the commands.
+        :class:`~coop_envs.envs.batch.CarryBatch` gathers every team's requests of a kind
+        into one solve; the driver adds the solves' wall time to the team's profile, this
+        generator its own."""
         if self.scene is None:
             raise RuntimeError("call reset() before control_step()")
         data, n = self.data, self.n
@@ -419,17 +431,18 @@ class CarryCore:
         w0 = time.perf_counter()
         phases = self.team.step_phases(robot_readings(self.reading, n), residual)
         requests = next(phases)
-        w1 = time.perf_counter()
-        answers = yield requests
-        w2 = time.perf_counter()
-        try:
-            phases.send(answers)
-        except StopIteration as stop:
-            outputs, self._diagnostics = stop.value
-        else:
-            raise RuntimeError("the team controller asked for a second IK in one period")
-        ik_seconds = sum(answer.seconds for answer in answers)
-        prof["controller"] += time.perf_counter() - w2 + w1 - w0 + ik_seconds
+        own = time.perf_counter() - w0
+        while True:
+            answers = yield requests
+            w1 = time.perf_counter()
+            try:
+                requests = phases.send(answers)
+            except StopIteration as stop:
+                outputs, self._diagnostics = stop.value
+                own += time.perf_counter() - w1
+                break
+            own += time.perf_counter() - w1
+        prof["controller"] += own
         for o in outputs:
             timings = o.diagnostics.timings
             for name in ("estimation", "planner", "preview", "ik", "dynamics", "feedback"):
