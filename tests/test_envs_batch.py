@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from coop_envs.envs.batch import CarryBatch, InvalidActionError, unit_actions
-from coop_envs.envs.config import EnvConfig
+from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.parallel_env import CarryParallelEnv
 
 FAST = {"decision_period": 0.01, "max_cycles": 6}
@@ -142,3 +142,24 @@ def test_a_one_decision_footstep_pulse_moves_the_next_footstep_planned():
     shift = np.abs(moved - plain)[:, 1].max()  # lateral [m]
     bound = env.config.footstep_position_bound
     assert 1e-4 < shift < bound / 10
+
+
+@pytest.mark.parametrize("n_robots", [2, 4])
+def test_a_batch_solves_every_teams_law_and_ik_together_bit_for_bit(n_robots):
+    """The batch solves the symmetry law (symmetry.step_batch) and the IK (ik.step_batch) of
+    all its teams in one pass each; under random residuals (setpoint offsets and gain factors
+    on, four humanoids with the wrench filter) every team stays the single env bit for bit."""
+    config = EnvConfig(n_robots=n_robots)
+    batch = CarryBatch(config, 2)
+    batch.reset([0, 1], [21, 22])
+    singles = [CarryBatch(config, 1) for _ in range(2)]
+    for b, single in enumerate(singles):
+        single.reset([0], [21 + b])
+    rng = np.random.default_rng(5)
+    for _ in range(8):
+        actions = rng.uniform(-1, 1, (2, n_robots, ACTION_SIZE))
+        together = batch.step(actions)
+        for b, single in enumerate(singles):
+            alone = single.step(actions[b : b + 1])
+            np.testing.assert_array_equal(together.observations[b], alone.observations[0])
+            np.testing.assert_array_equal(together.rewards[b], alone.rewards[0])
