@@ -367,23 +367,17 @@ class SymmetryLaw:
         wrenches = as_finite_array(hand_wrenches, (p, 6), "hand_wrenches")
         return self._measure(positions, rotations, wrenches)
 
-    def _measure(self, positions, rotations, wrenches, tips=None):
-        if tips is None:
-            tips, _ = self._tips(positions, rotations)
-        centre = tips.mean(axis=0)  # the object's CoM as the hands see it
-        wrench_object = wrenches_to_point(rotations, positions - centre, wrenches)  # (p, 6)
-        return self.basis.split(wrench_object.ravel())
+    def _measure(self, positions, rotations, wrenches):
+        tips, _ = self._tips(positions, rotations)
+        return self.basis.split(_wrenches_at_centres(positions, rotations, wrenches, tips, 1)[0])
 
-    def _correct_object_pose(self, tips, tip_rotations) -> None:
-        """The integral of (6.83) on the measured stick tips: c ← c + k_O E^#ᵀ δX_O,meas,
-        against the desired pose of the instant the measurement was taken; |c| bounded."""
+    def _correct_object_pose(self, error) -> None:
+        """The integral of (6.83) on the measured stick tips: c ← c + k_O E^#ᵀ δX_O,meas, with
+        ``error`` (6p,) the tips' error against the desired pose of the instant the measurement
+        was taken; |c| bounded."""
         cfg = self.config
-        position_desired, rotation_desired = self._desired_at_measurement
-        error = np.empty((self.p, 6))
-        error[:, :3] = position_desired - tips
-        error[:, 3:] = so3_log_many(rotation_desired @ np.transpose(tip_rotations, (0, 2, 1)))
         correction = self._object_correction
-        correction += cfg.object_feedback_gain * (error.ravel() @ self._object_rows)
+        correction += cfg.object_feedback_gain * (error @ self._object_rows)
         for rows, bound in zip((slice(0, 3), slice(3, 6)), cfg.max_object_correction, strict=True):
             norm = float(np.linalg.norm(correction[rows]))
             if norm > bound:
@@ -400,8 +394,9 @@ class SymmetryLaw:
         internal_setpoint_offset=None,
         force_gain_factors=None,
     ) -> SymmetryOutput:
-        """Advance one control period. The arguments are trusted (the control loop's own
-        arrays: shapes and finiteness are the caller's to keep); :meth:`measure` checks them.
+        """Advance one control period (a batch of one of :func:`step_batch`). The arguments
+        are trusted (the control loop's own arrays: shapes and finiteness are the caller's to
+        keep); :meth:`measure` checks them.
 
         Args:
             object_position_desired: r_O^des at the *next* control instant [m] (3,); tracking
@@ -416,60 +411,22 @@ class SymmetryLaw:
             force_gain_factors: optional (p − 1,) factors on each label's K_F for this period
                 only (the learning agents' residual on the force law's gain).
         """
-        if not self._ready:
-            raise RuntimeError("call SymmetryLaw.reset(hand_positions, hand_rotations) first")
-        cfg, p = self.config, self.p
-        measured_tips, measured_tip_rotations = self._tips(hand_positions, hand_rotations)
-        applied, internal = self._measure(
-            hand_positions, hand_rotations, self.filter_wrenches(hand_wrenches), measured_tips
+        (result,) = step_batch(
+            [
+                LawRequest(
+                    self,
+                    object_position_desired,
+                    object_rotation_desired,
+                    hand_positions,
+                    hand_rotations,
+                    hand_wrenches,
+                    internal_setpoint_offset,
+                    force_gain_factors,
+                    object_acceleration_desired,
+                )
+            ]
         )
-        r_des = object_position_desired
-        rot_des = object_rotation_desired
-        if cfg.object_feedback_gain > 0.0:
-            self._correct_object_pose(measured_tips, measured_tip_rotations)
-            self._desired_at_measurement = (r_des, rot_des)
-            correction = self._object_correction
-            r_des = r_des + correction[:3]
-            rot_des = so3_exp_many(correction[None, 3:])[0] @ rot_des
-
-        tips, tip_rotations = self._tips(self._hand_positions, self._hand_rotations)
-        if cfg.stick_tips == "measured":
-            error_tips, error_rotations = measured_tips, measured_tip_rotations
-        else:
-            error_tips, error_rotations = tips, tip_rotations
-        tip_error = np.empty((p, 6))  # (6.83) per stick tip, angular part in {W}
-        tip_error[:, :3] = r_des - error_tips
-        tip_error[:, 3:] = so3_log_many(rot_des @ np.transpose(error_rotations, (0, 2, 1)))
-        displacement_ai = self.basis.displacement_ai(cfg.position_gain * tip_error.ravel())
-        internal_desired = self.internal_desired
-        if internal_setpoint_offset is not None:
-            internal_desired = internal_desired + internal_setpoint_offset
-        internal_error = internal - internal_desired
-        if cfg.force_control:  # (6.85), (6.86): internal rows under force control
-            gains = self._force_gains
-            if force_gain_factors is not None:
-                gains = gains * np.repeat(force_gain_factors, 6)
-            displacement_ai[6:] = -gains * internal_error
-        sticks = self.basis.stick_displacements(displacement_ai).reshape(p, 6)  # (6.87)
-        self._limit(sticks)
-
-        new_tips = tips + sticks[:, :3]
-        new_tip_rotations = so3_exp_many(sticks[:, 3:]) @ tip_rotations
-        self._hand_rotations = new_tip_rotations @ np.transpose(
-            self.rotation_hand_object, (0, 2, 1)
-        )
-        self._hand_positions = new_tips - np.einsum(
-            "pij,pj->pi", self._hand_rotations, self.stick_hand
-        )
-        return SymmetryOutput(
-            hand_positions=self._hand_positions.copy(),
-            hand_rotations=self._hand_rotations.copy(),
-            wrench_applied=applied,
-            wrench_internal=internal,
-            internal_error=internal_error,
-            hand_wrench_feedforward=self.feedforward(object_acceleration_desired),
-            object_correction=self._object_correction.copy(),
-        )
+        return result
 
     def _limit(self, sticks: np.ndarray) -> None:
         """Scale each stick displacement down to the per-period bounds (in place)."""
@@ -512,19 +469,22 @@ class LawRequest(NamedTuple):
     hand_wrenches: np.ndarray  # (p, 6)
     internal_setpoint_offset: np.ndarray | None = None
     force_gain_factors: np.ndarray | None = None
+    object_acceleration_desired: np.ndarray | None = None
 
 
 def _stackable(requests) -> bool:
-    """Whether the teams' laws share what :func:`step_batch` stacks (configuration, team size)
-    and all have their filter started."""
+    """Whether the teams' laws share what :func:`step_batch` stacks: the configuration and the
+    team size."""
     law0 = requests[0].law
-    return all(
-        r.law.config == law0.config
-        and r.law.p == law0.p
-        and r.law._ready
-        and (law0.config.wrench_filter <= 0.0 or r.law._filtered_wrenches is not None)
-        for r in requests
-    )
+    return all(r.law.config == law0.config and r.law.p == law0.p for r in requests)
+
+
+def _wrenches_at_centres(positions, rotations, wrenches, tips, teams: int) -> np.ndarray:
+    """(6.38): the hand wrenches of ``teams`` teams (rows team by team, (B·p, …)) mapped to
+    each team's object CoM as its hands see it (the mean of its stick tips), (B, 6p)."""
+    centres = tips.reshape(teams, -1, 3).mean(axis=1)  # (B, 3)
+    offsets = positions - np.repeat(centres, len(positions) // teams, axis=0)
+    return wrenches_to_point(rotations, offsets, wrenches).reshape(teams, -1)
 
 
 def step_batch(requests) -> list[SymmetryOutput]:
@@ -533,24 +493,16 @@ def step_batch(requests) -> list[SymmetryOutput]:
     The per-hand work of every team (the stick tips, (6.38) to O, the tip errors of (6.83),
     the SO(3) logarithms and exponentials, the step bounds, the new references) runs once on
     (B·p, …) rows; the basis maps (6.65), (6.82), (6.87) and the load-sharing feed-forward are
-    one product per team (a matrix-vector product each, as in :meth:`SymmetryLaw.step`).
-    Teams whose configuration differs, or whose wrench filter starts this period, are stepped
-    one by one."""
+    one product per team (a matrix-vector product each). :meth:`SymmetryLaw.step` is a
+    batch of one.
+    Teams whose configuration or size differs are stepped in batches of one. The arguments are
+    trusted, as :meth:`SymmetryLaw.step` says."""
     if not requests:
         return []
-    if len(requests) == 1 or not _stackable(requests):
-        return [
-            r.law.step(
-                r.object_position_desired,
-                r.object_rotation_desired,
-                r.hand_positions,
-                r.hand_rotations,
-                r.hand_wrenches,
-                internal_setpoint_offset=r.internal_setpoint_offset,
-                force_gain_factors=r.force_gain_factors,
-            )
-            for r in requests
-        ]
+    if not _stackable(requests):
+        return [step_batch([r])[0] for r in requests]
+    if not all(r.law._ready for r in requests):
+        raise RuntimeError("call SymmetryLaw.reset(hand_positions, hand_rotations) first")
     laws = [r.law for r in requests]
     law0 = laws[0]
     cfg, p, b = law0.config, law0.p, len(laws)
@@ -562,17 +514,9 @@ def step_batch(requests) -> list[SymmetryOutput]:
 
     positions = np.concatenate([r.hand_positions for r in requests])
     rotations = np.concatenate([r.hand_rotations for r in requests])
-    wrenches = np.concatenate([r.hand_wrenches for r in requests])
+    wrenches = np.concatenate([r.law.filter_wrenches(r.hand_wrenches) for r in requests])
     measured_tips, measured_tip_rotations = tips_of(positions, rotations)
-    if cfg.wrench_filter > 0.0:
-        filtered = np.concatenate([law._filtered_wrenches for law in laws])
-        filtered += law0._filter_blend * (wrenches - filtered)
-        for k, law in enumerate(laws):
-            law._filtered_wrenches = filtered[k * p : (k + 1) * p]
-        wrenches = filtered.copy()
-    centres = measured_tips.reshape(b, p, 3).mean(axis=1)  # (B, 3)
-    offsets = positions - np.repeat(centres, p, axis=0)
-    wrench_object = wrenches_to_point(rotations, offsets, wrenches).reshape(b, 6 * p)
+    wrench_object = _wrenches_at_centres(positions, rotations, wrenches, measured_tips, b)
     splits = [law.basis.split(wrench_object[k]) for k, law in enumerate(laws)]
     r_des = [r.object_position_desired for r in requests]
     rot_des = [r.object_rotation_desired for r in requests]
@@ -586,14 +530,7 @@ def step_batch(requests) -> list[SymmetryOutput]:
         )
         error = error.reshape(b, 6 * p)
         for k, law in enumerate(laws):
-            correction = law._object_correction
-            correction += cfg.object_feedback_gain * (error[k] @ law._object_rows)
-            for rows, bound in zip(
-                (slice(0, 3), slice(3, 6)), cfg.max_object_correction, strict=True
-            ):
-                norm = float(np.linalg.norm(correction[rows]))
-                if norm > bound:
-                    correction[rows] *= bound / norm
+            law._correct_object_pose(error[k])
             law._desired_at_measurement = (r_des[k], rot_des[k])
         corrections = np.array([law._object_correction for law in laws])  # (B, 6)
         turns = so3_exp_many(corrections[:, 3:])  # (B, 3, 3)
@@ -634,7 +571,7 @@ def step_batch(requests) -> list[SymmetryOutput]:
     hand_rotations = new_tip_rotations @ np.transpose(hand_object, (0, 2, 1))
     hand_positions = new_tips - np.einsum("pij,pj->pi", hand_rotations, stick_hand)
     outputs = []
-    for k, law in enumerate(laws):
+    for k, (law, request) in enumerate(zip(laws, requests, strict=True)):
         rows = slice(k * p, (k + 1) * p)
         law._hand_rotations = hand_rotations[rows]
         law._hand_positions = hand_positions[rows]
@@ -645,7 +582,7 @@ def step_batch(requests) -> list[SymmetryOutput]:
                 wrench_applied=splits[k][0],
                 wrench_internal=splits[k][1],
                 internal_error=internal_errors[k],
-                hand_wrench_feedforward=law.feedforward(None),
+                hand_wrench_feedforward=law.feedforward(request.object_acceleration_desired),
                 object_correction=law._object_correction.copy(),
             )
         )
