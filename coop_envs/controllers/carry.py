@@ -25,6 +25,7 @@ heading turning with the path's tangent.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, NamedTuple
@@ -71,6 +72,7 @@ __all__ = [
     "TeamResidual",
     "carry_basis",
     "feet_from_hands",
+    "run_rounds",
     "run_team_phases",
     "solve_team_requests",
 ]
@@ -345,16 +347,35 @@ def solve_team_requests(requests: list) -> list:
     return answers
 
 
+def run_rounds(phases: list) -> tuple[list, list[float]]:
+    """Drive generators that yield lists of phase requests (:meth:`CarryController.step_phases`,
+    :meth:`~coop_envs.envs.core.CarryCore.command_phases`) to their end. Each round, the
+    pending requests of every generator are solved together (:func:`solve_team_requests`: one
+    call per kind) and the answers sent back. Returns what each generator returns and its
+    share of the solves' wall time [s] (each round's time split evenly among the generators
+    still running)."""
+    values: list = [None] * len(phases)
+    seconds = [0.0] * len(phases)
+    requests = {k: next(phase) for k, phase in enumerate(phases)}
+    while requests:
+        t0 = time.perf_counter()
+        answers = solve_team_requests([r for pending in requests.values() for r in pending])
+        share = (time.perf_counter() - t0) / len(requests)
+        first = 0
+        for k, pending in list(requests.items()):
+            seconds[k] += share
+            try:
+                requests[k] = phases[k].send(answers[first : first + len(pending)])
+            except StopIteration as stop:
+                values[k] = stop.value
+                del requests[k]
+            first += len(pending)
+    return values, seconds
+
+
 def run_team_phases(phases):
-    """Drive a generator that yields lists of phase requests (:meth:`CarryController.step_phases`,
-    :meth:`~coop_envs.envs.core.CarryCore.command_phases`) with :func:`solve_team_requests`;
-    returns what it returns."""
-    try:
-        requests = next(phases)
-        while True:
-            requests = phases.send(solve_team_requests(list(requests)))
-    except StopIteration as stop:
-        return stop.value
+    """One generator of :func:`run_rounds`' kind driven on its own; returns what it returns."""
+    return run_rounds([phases])[0][0]
 
 
 def _walk(walkers, readings, commands):

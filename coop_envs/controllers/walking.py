@@ -399,16 +399,13 @@ def solve_requests(requests: list[IKRequest]) -> list[IKAnswer]:
 
 
 def run_phases(phases):
-    """Drive a generator of the :meth:`WalkingController.step_phases` kind (it yields its IK
-    requests, a list of them or one, and returns its output) with the requests solved by
-    :func:`solve_requests`; returns what it returns."""
+    """Drive one :meth:`WalkingController.step_phases` generator (it yields its IK request and
+    returns its output) with the request solved by :func:`solve_requests`; returns what it
+    returns."""
     try:
         request = next(phases)
         while True:
-            if isinstance(request, IKRequest):
-                request = phases.send(solve_requests([request])[0])
-            else:
-                request = phases.send(solve_requests(list(request)))
+            request = phases.send(solve_requests([request])[0])
     except StopIteration as stop:
         return stop.value
 

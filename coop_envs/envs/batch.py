@@ -31,7 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from gymnasium.utils import seeding
 
-from coop_envs.controllers.carry import solve_team_requests
+from coop_envs.controllers.carry import run_rounds
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore, CoreSnapshot
 from coop_envs.envs.observations import agent_roles, ego_soles, observation_size, observe
@@ -100,31 +100,6 @@ def unit_actions(actions, config: EnvConfig, shape: tuple[int, ...], layout: str
             )
         values = np.clip(values, -1.0, 1.0)
     return values
-
-
-def _run_rounds(cores: list, phases: list, requests: list) -> None:
-    """Drive the teams' :meth:`CarryCore.command_phases` to their end: each round, every
-    team's pending requests are solved together (one call per kind of request,
-    :func:`~coop_envs.controllers.carry.solve_team_requests`), the round's wall time shared
-    out to the teams' profiles, and the answers sent back."""
-    pending = list(range(len(phases)))
-    while pending:
-        t0 = time.perf_counter()
-        answers = solve_team_requests([r for k in pending for r in requests[k]])
-        share = (time.perf_counter() - t0) / len(pending)
-        first = 0
-        still = []
-        for k in pending:
-            count = len(requests[k])
-            cores[k].profile.totals["controller"] += share
-            try:
-                requests[k] = phases[k].send(answers[first : first + count])
-            except StopIteration:
-                pass
-            else:
-                still.append(k)
-            first += count
-        pending = still
 
 
 def _first_indices(mask: np.ndarray) -> list:
@@ -297,7 +272,7 @@ class CarryBatch:
         for j in range(m):
             # every team's controller up to its robots' IK, all the IK problems solved at once,
             # then each team's controller finished and its physics advanced
-            phases, requests = [], []
+            phases = []
             for q in live:
                 b = teams[q]
                 if interpolate:
@@ -306,10 +281,10 @@ class CarryBatch:
                 else:
                     value = scaled[q].copy()
                 value[:, feet] = self._footstep_sum[b] / self._footstep_count[b][:, None]
-                phase = cores[q].command_phases(cores[q].residual(value, yaws[q]))
-                requests.append(next(phase))
-                phases.append(phase)
-            _run_rounds([cores[q] for q in live], phases, requests)
+                phases.append(cores[q].command_phases(cores[q].residual(value, yaws[q])))
+            _, solving = run_rounds(phases)
+            for q, seconds in zip(live, solving, strict=True):
+                cores[q].profile.totals["controller"] += seconds
             futures = []
             for q in live:
                 core = cores[q]

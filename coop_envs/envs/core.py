@@ -41,7 +41,7 @@ from coop_envs.controllers.carry import (
     RobotReading,
     TeamResidual,
     carry_basis,
-    solve_team_requests,
+    run_rounds,
 )
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.observations import own_labels
@@ -405,17 +405,8 @@ class CarryCore:
     def command(self, residual: TeamResidual | None = None) -> None:
         """Steps 1–2: the team controller's servo commands into ``data.ctrl``, the push set
         (:meth:`command_phases` with this team's requests solved on their own)."""
-        phases = self.command_phases(residual)
-        prof = self.profile.totals
-        try:
-            requests = next(phases)
-            while True:
-                t0 = time.perf_counter()
-                answers = solve_team_requests(list(requests))
-                prof["controller"] += time.perf_counter() - t0
-                requests = phases.send(answers)
-        except StopIteration:
-            return
+        _, (solving,) = run_rounds([self.command_phases(residual)])
+        self.profile.totals["controller"] += solving
 
     def command_phases(self, residual: TeamResidual | None = None):
         """:meth:`command` as a generator: it yields the team controller's lists of phase
