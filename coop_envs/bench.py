@@ -215,30 +215,34 @@ def _table(results: list[dict], humanoid: float | None) -> str:
             f"{r['step_to_bare_ratio']:.1f} | {r['bare_real_time_factor']:.1f} | "
             f"{r['controller_us_per_robot_period']:.0f} | {versus} |"
         )
-    names = list(results[0]["profile_fraction"])
-    lines += [
+    lines += _profile_table(
+        results, "component", " [%]", "profile_fraction", lambda v: f"{100 * v:.1f}"
+    )
+    lines += _profile_table(
+        results,
+        "phase [µs per robot per control period]",
         "",
-        "| component | "
-        + " | ".join(f"{r['robots']} robots, B={r['teams']} [%]" for r in results)
-        + " |",
-        "|---|" + "---|" * len(results),
-    ]
-    for name in names:
-        cells = " | ".join(f"{100 * r['profile_fraction'][name]:.1f}" for r in results)
-        lines.append(f"| {name} | {cells} |")
-    lines += [
-        "",
-        "| phase [µs per robot per control period] | "
-        + " | ".join(f"{r['robots']} robots, B={r['teams']}" for r in results)
-        + " |",
-        "|---|" + "---|" * len(results),
-    ]
-    for name in names:
-        cells = " | ".join(f"{r['profile_us_per_robot_period'][name]:.0f}" for r in results)
-        lines.append(f"| {name} | {cells} |")
+        "profile_us_per_robot_period",
+        lambda v: f"{v:.0f}",
+    )
     total = " | ".join(f"{sum(r['profile_us_per_robot_period'].values()):.0f}" for r in results)
     lines.append(f"| all | {total} |")
     return "\n".join(lines)
+
+
+def _profile_table(results: list[dict], title: str, unit: str, key: str, cell) -> list[str]:
+    """A blank line and one table of ``r[key]`` per component, a column per result, each value
+    written by ``cell``."""
+    lines = [
+        "",
+        f"| {title} | "
+        + " | ".join(f"{r['robots']} robots, B={r['teams']}{unit}" for r in results)
+        + " |",
+        "|---|" + "---|" * len(results),
+    ]
+    for name in results[0][key]:
+        lines.append(f"| {name} | " + " | ".join(cell(r[key][name]) for r in results) + " |")
+    return lines
 
 
 def _export(ref: str, folder: Path) -> Path:
