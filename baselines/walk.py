@@ -3,10 +3,11 @@
 ::
 
     python -m baselines.walk --speed 0.1 --turn-rate 0.0 --duration 30 --seed 0 --json out.json \
-        [--plot DIR] [--video PATH]
+        [--robot hrp2_like|hoap2_like|g1] [--plot DIR] [--video PATH]
 
-The scene is ``SceneConfig(n_robots=1, with_object=False)`` (HRP-2 class, physics dt 1 ms, control
-period 5 ms, stiff floor). The robot starts in the ``stand`` keyframe and is controlled by
+The scene is ``SceneConfig(n_robots=1, with_object=False, robot=...)`` (HRP-2 class by default,
+physics dt 1 ms, control period 5 ms, stiff floor). The robot starts in the ``stand`` keyframe
+and is controlled by
 :class:`~coop_envs.controllers.walking.WalkingController`, which sees only its own sensors: each
 period the read-out is averaged over the physics substeps (a single sample aliases the contact
 forces, docs/design.md). The command is zero for ``--stand-time`` seconds, then
@@ -70,8 +71,9 @@ from coop_envs.controllers.walking import (
     WalkingControllerConfig,
 )
 from coop_envs.metrics import FallCriterion, torso_tilt, zmp_margin_stats
-from coop_envs.robot import constants as C
+from coop_envs.robot.g1.source import G1NotInstalledError
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.registry import ROBOTS
 from coop_envs.sim.scene import Scene, SceneConfig
 from coop_envs.sim.sensors import SensorReading, SensorReadout
 from coop_envs.sim.stability import unstable_reason
@@ -101,7 +103,7 @@ JSON_KEYS = (
 
 
 def apply_command(scene: Scene, data: mujoco.MjData, robot: int, output) -> None:
-    """Write a controller's q_des, q̇_des, τ_ff (each (28,)) into ``data.ctrl`` of ``robot``."""
+    """Write a controller's q_des, q̇_des, τ_ff (each (joints,)) into ``data.ctrl`` of ``robot``."""
     index = scene.robots[robot]
     data.ctrl[index.position_actuators] = output.q_des
     data.ctrl[index.velocity_actuators] = output.qdot_des
@@ -118,8 +120,8 @@ def sole_poses(scene: Scene, data: mujoco.MjData, robot: int = 0) -> np.ndarray:
 def _perturb(scene: Scene, data: mujoco.MjData, rng: np.random.Generator) -> None:
     index = scene.robots[0]
     joints = data.qpos[index.qpos][7:]
-    offsets = rng.uniform(-0.015, 0.015, C.NUM_ACTUATED)
-    offsets[:12] *= 0.01 / 0.015
+    offsets = rng.uniform(-0.015, 0.015, scene.robot_spec.num_actuated)
+    offsets[scene.robot_spec.leg_joint_indices.ravel()] *= 0.01 / 0.015
     data.qpos[index.qpos.start + 7 : index.qpos.stop] = joints + offsets
     mujoco.mj_kinematics(scene.model, data)
     lowest = np.inf
@@ -256,11 +258,17 @@ def run_walk(
     config: WalkingControllerConfig | None = None,
     record: bool = False,
     video: str | None = None,
+    robot: str = "hrp2_like",
 ) -> dict:
-    """Run one episode and return the metrics (and, with ``record``, the time series)."""
+    """Run one episode and return the metrics (and, with ``record``, the time series).
+
+    ``config`` defaults to the robot's walking configuration
+    (:meth:`WalkingControllerConfig.for_robot`)."""
     if not (duration > 0 and math.isfinite(duration)):
         raise ValueError(f"duration must be a positive number of seconds, got {duration}")
-    scene = Scene(SceneConfig(n_robots=1, with_object=False))
+    scene = Scene(SceneConfig(n_robots=1, with_object=False, robot=robot))
+    if config is None:
+        config = WalkingControllerConfig.for_robot(robot)
     model = scene.model
     data = scene.make_data("stand")
     rng = np.random.default_rng(seed)
@@ -340,6 +348,7 @@ def run_walk(
     if start_xy is not None:
         distance = float(np.linalg.norm(data.xpos[index.waist_body, :2] - start_xy))
     result = {
+        "robot": robot,
         "speed_mps": speed,
         "turn_rate_radps": turn_rate,
         "duration_s": duration,
@@ -383,6 +392,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--stand-time", type=float, default=1.0, help="zero command first [s]")
     parser.add_argument("--push-force", type=float, default=40.0, help="push on the waist [N]")
     parser.add_argument("--push-duration", type=float, default=0.1, help="push duration [s]")
+    parser.add_argument(
+        "--robot", choices=ROBOTS, default="hrp2_like", help="the robot model (g1: extra [g1])"
+    )
     parser.add_argument("--json", type=Path, required=True, help="where to write the metrics")
     parser.add_argument("--plot", type=Path, default=None, help="directory for PNG plots")
     parser.add_argument("--video", type=str, default=None, help="video file (.gif or .mp4)")
@@ -398,8 +410,9 @@ def main(argv: list[str] | None = None) -> int:
             push_duration=args.push_duration,
             record=args.plot is not None,
             video=args.video,
+            robot=args.robot,
         )
-    except VideoUnavailableError as error:
+    except (VideoUnavailableError, G1NotInstalledError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -71,7 +71,7 @@ from coop_envs.controllers.estimation import (
     estimate,
     measure_kinematics,
 )
-from coop_envs.robot import constants as C
+from coop_envs.robot import names as C
 from coop_envs.robot.ik import (
     IKRequest,
     IKResult,
@@ -82,6 +82,7 @@ from coop_envs.robot.ik import (
     step_batch,
 )
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.registry import walking_parameters
 from coop_envs.spatial import GRAVITY
 from coop_envs.walking.balance import DOUBLE_SUPPORT, load_shares
 from coop_envs.walking.footsteps import (
@@ -127,23 +128,6 @@ __all__ = [
 _SOLES = tuple(C.SOLE_SITES[s] for s in C.SIDES)  # right, left
 _ANKLE_FT = tuple(C.ANKLE_FT_SITES[s] for s in C.SIDES)
 _NQ_ROOT, _NV_ROOT = 7, 6
-_N = C.NUM_ACTUATED
-# ankle pitch and roll joints, rows right, left; columns pitch (about the foot y), roll (x)
-_ANKLE_JOINTS = np.array(
-    [
-        [
-            C.ACTUATED_JOINTS.index(f"{side}_ankle_pitch"),
-            C.ACTUATED_JOINTS.index(f"{side}_ankle_roll"),
-        ]
-        for side in C.SIDES
-    ]
-)
-
-
-# the six leg joints of each side, rows right, left (hip yaw … ankle roll), as actuated indices
-_LEG_JOINT_INDICES = np.array(
-    [[C.ACTUATED_JOINTS.index(name) for name in C.LEG_JOINTS[side]] for side in C.SIDES]
-)
 # components of a sole-frame twist [v; ω] the swing levelling corrects: height, roll, pitch
 _LEVELLED_COMPONENTS = np.array([False, False, True, True, True, False])
 
@@ -242,6 +226,13 @@ class WalkingControllerConfig:
     swing_levelling_ramp: float = 0.2
     swing_levelling_release: float = 0.2
     planner: PlannerConfig | None = field(default=None)
+
+    @classmethod
+    def for_robot(cls, robot: str, **overrides) -> WalkingControllerConfig:
+        """The configuration for robot ``robot``: the defaults (HRP-2's), then what the robot's
+        folder sets (:func:`coop_envs.robot.registry.walking_parameters`), then
+        ``overrides``."""
+        return cls(**{**walking_parameters(robot), **overrides})
 
     def __post_init__(self) -> None:
         owner = "WalkingControllerConfig"
@@ -405,9 +396,9 @@ class WalkingDiagnostics(NamedTuple):
 class WalkingOutput(NamedTuple):
     """Servo commands of one period, :data:`~coop_envs.robot.constants.ACTUATED_JOINTS` order."""
 
-    q_des: np.ndarray  # (28,) [rad]
-    qdot_des: np.ndarray  # (28,) [rad/s]
-    tau_ff: np.ndarray  # (28,) [N·m]
+    q_des: np.ndarray  # (joints,) [rad]
+    qdot_des: np.ndarray  # (joints,) [rad/s]
+    tau_ff: np.ndarray  # (joints,) [N·m]
     diagnostics: WalkingDiagnostics
 
 
@@ -470,9 +461,9 @@ class ServoAnswer(NamedTuple):
     """What :func:`servo_commands` answers one robot: its servo commands and the values of the
     balance feedback its diagnostics report."""
 
-    q_des: np.ndarray  # (28,) [rad]
-    qdot_des: np.ndarray  # (28,) [rad/s]
-    tau_ff: np.ndarray  # (28,) [N·m]
+    q_des: np.ndarray  # (joints,) [rad]
+    qdot_des: np.ndarray  # (joints,) [rad/s]
+    tau_ff: np.ndarray  # (joints,) [N·m]
     zmp_desired: np.ndarray  # (2,) p_d [m]
     dcm_error: np.ndarray  # (2,) ξ − ξ_ref [m]
     support_polygon: np.ndarray  # (m, 2) planned, counter-clockwise
@@ -559,7 +550,7 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
         [[w.ik.data.oMf[i].translation for i in w._ik_sole_ids] for w in walkers]
     )  # the IK's sole frames
     wrenches = sole_wrenches(force, alpha, cop, soles)
-    tau_ff = np.empty((count, _N))
+    tau_ff = np.empty((count, q.shape[1] - _NQ_ROOT))
     for i, (walker, hand) in enumerate(zip(walkers, hands, strict=True)):
         frames, applied = [], []
         if hand is not None:
@@ -576,7 +567,7 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
     q_des = q[:, _NQ_ROOT:].copy()
     for i, walker in enumerate(walkers):
         if configs[i].swing_levelling:
-            q_des[i, _LEG_JOINT_INDICES] += walker._swing_levelling(samples[i], q[i])
+            q_des[i, walker._leg_joints] += walker._swing_levelling(samples[i], q[i])
     damped = np.array([c.foot_damping for c in configs])
     if damped.any():
         rows = np.flatnonzero(damped)
@@ -602,7 +593,7 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
         )
         for j, i in enumerate(rows):
             walkers[i]._ankle_offsets = offsets[j]
-            q_des[i, _ANKLE_JOINTS] += offsets[j]
+            q_des[i, walkers[i]._ankle_joints] += offsets[j]
     t4 = time.perf_counter()
     answers = []
     share, dynamics, feedback = (
@@ -691,7 +682,7 @@ def swing_levelling_correction(
         waist: W, the measured waist pose in {W}.
         sole_planned: P, the planned sole pose in {W}.
         leg_jacobian: (6, 6) the sole's LOCAL Jacobian ([v; ω] in the sole frame) in the six leg
-            joints, hip yaw … ankle roll.
+            joints, in the order of RobotSpec.leg_joints.
 
     The sole-frame twist ξ = log(L_ref⁻¹ W⁻¹ P) takes the reference leg's sole to the one the
     measured waist needs; only its [v_z, ω_x, ω_y] part is kept (x, y and yaw stay as planned in
@@ -768,7 +759,7 @@ class WalkingController:
             right_sole=C.SOLE_SITES["right"],
             left_hand=C.GRASP_SITES["left"],
             right_hand=C.GRASP_SITES["right"],
-            waist=C.ROOT_BODY,
+            waist=model.robot.root_body,
             weights=IKWeights(),
             damping=cfg.ik_damping,
             nominal_posture=model.q_half_sitting,
@@ -808,10 +799,14 @@ class WalkingController:
         self._v_ref = np.zeros(model.nv)
         self._a_ref = np.zeros(model.nv)
         self._ankle_offsets = np.zeros((2, 2))  # rows right, left; pitch, roll [rad]
-        # swing levelling: the leg-joint corrections (rows right, left; hip yaw … ankle roll)
+        # swing levelling: the leg-joint corrections (rows right, left; RobotSpec.leg_joints order)
         # [rad], the correction held since touch-down, the time since each foot's lift-off [s]
         self._ref_data = model.model.createData()  # FK of q_ref (swing levelling, the start)
-        self._leg_columns = _NV_ROOT + _LEG_JOINT_INDICES  # (2, 6) columns in v
+        # the robot's joint roles: the six leg joints and the ankles' (pitch, roll), rows right,
+        # left, as actuated indices
+        self._leg_joints = model.robot.leg_joint_indices
+        self._ankle_joints = model.robot.ankle_joint_indices
+        self._leg_columns = _NV_ROOT + self._leg_joints  # (2, 6) columns in v
         self._leg_correction = np.zeros((2, 6))
         self._leg_held = np.zeros((2, 6))
         self._swing_elapsed = np.zeros(2)
@@ -827,7 +822,7 @@ class WalkingController:
 
     @property
     def reference_configuration(self) -> np.ndarray:
-        """The IK's reference configuration q_ref (35,) (Pinocchio order, {W} = the plan's world),
+        """The IK's reference configuration q_ref (nq,) (Pinocchio order, {W} = the plan's world),
         a copy; zeros before the first :meth:`step`."""
         return self._q_ref.copy()
 
@@ -995,8 +990,8 @@ class WalkingController:
         alone (a batch of one, :func:`~coop_envs.robot.ik.step_batch`).
 
         Args:
-            reading: this robot's read-out, with fields ``joint_pos`` (28,), ``joint_vel``
-                (28,), ``imu_quat`` (4,) w-x-y-z, ``imu_gyro`` (3,) and ``ground_wrench`` (2, 6)
+            reading: this robot's read-out, with fields ``joint_pos`` (joints,), ``joint_vel``
+                (joints,), ``imu_quat`` (4,) w-x-y-z, ``imu_gyro`` (3,) and ``ground_wrench`` (2, 6)
                 (e.g. one robot's slice of :class:`~coop_envs.sim.sensors.SensorReading`,
                 averaged over the physics substeps of the period). Trusted: the read-out of the
                 loop's own sensors, which checks the simulation for instability.

@@ -71,12 +71,15 @@ import pinocchio as pin
 from coop_envs.dualarm.object_model import ObjectModel, contact_map
 from coop_envs.dualarm.trajectory import ObjectReference
 from coop_envs.dualarm.wrench_qp import ContactWrenchQP
-from coop_envs.robot import constants as C
+from coop_envs.robot import names as C
 from coop_envs.robot.mjcf import PARAMS_BY_NAME
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.registry import robot_spec
 from coop_envs.spatial import GRAVITY, cross3
 
 __all__ = ["ControllerConfig", "ControllerOutput", "ShakeController"]
+
+_HOAP2 = robot_spec("hoap2_like")  # §6.5 runs on the HOAP-2-scale humanoid
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _NOMINAL_OBJECT = ObjectModel(0.5, (1.92e-3, 0.833e-3, 1.92e-3))  # §6.5
@@ -215,7 +218,7 @@ class ShakeController:
         self._pm, self._pd = pm, model.data
         self._feet = [model.frame_id(C.SOLE_SITES[s]) for s in C.SIDES]
         self._palms = [model.frame_id(C.GRASP_SITES[s]) for s in C.SIDES]
-        self._chest = np.array([6 + C.ACTUATED_JOINTS.index(j) for j in C.CHEST_JOINTS])
+        self._chest = np.array([6 + _HOAP2.actuated_joints.index(j) for j in _HOAP2.torso_joints])
         self._damping = model.damping
         h = config.palm_half_size
         self._palm_qp = ContactWrenchQP(config.mu_palm, h, h, config.min_normal)

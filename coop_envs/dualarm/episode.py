@@ -37,13 +37,15 @@ from coop_envs.dualarm.scene import OBJECT_INERTIA, OBJECT_MASS, ShakeScene, Sha
 from coop_envs.dualarm.trajectory import ObjectReference, ShakeTrajectory
 from coop_envs.dualarm.wrench_qp import WrenchQPError
 from coop_envs.metrics import SETTLE_S, FallCriterion
-from coop_envs.robot import constants as C
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.registry import robot_spec
 from coop_envs.sim.sensors import SensorReadout
 from coop_envs.sim.stability import unstable_reason
 from coop_envs.walking.support import SoleGeometry, zmp_margin
 
 __all__ = ["EpisodeConfig", "PeriodRecord", "ShakeEpisode", "randomisation", "run_shake"]
+
+_HOAP2 = robot_spec("hoap2_like")  # §6.5 runs on the HOAP-2-scale humanoid
 
 DROP_SLIP_M = 0.03
 DROP_NO_CONTACT_S = 0.05
@@ -142,7 +144,7 @@ class ShakeEpisode:
         )
         m, d, r = self.scene.model, self.data, self.scene.robot
         self._arms = np.array(
-            [C.ACTUATED_JOINTS.index(j) for s in C.SIDES for j in C.ARM_JOINTS[s]]
+            [_HOAP2.actuated_joints.index(j) for arm in _HOAP2.arm_joints for j in arm]
         )
         self._sole = SoleGeometry(*(2 * m.geom_size[r.sole_geoms[0], :2]))
         self._fall = FallCriterion()

@@ -11,10 +11,13 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from coop_envs.robot import constants as C
+from coop_envs.robot import names as C
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.registry import robot_spec
 
 __all__ = ["PostureError", "grasp_frame_targets", "grasp_posture"]
+
+_HOAP2 = robot_spec("hoap2_like")  # §6.5 runs on the HOAP-2-scale humanoid
 
 
 class PostureError(RuntimeError):
@@ -51,7 +54,10 @@ def grasp_posture(
     q = model.q_half_sitting.copy()
     lower, upper = model.model.lowerPositionLimit, model.model.upperPositionLimit
     targets = grasp_frame_targets(object_position, half_width)
-    columns = {s: [6 + C.ACTUATED_JOINTS.index(j) for j in C.ARM_JOINTS[s]] for s in C.SIDES}
+    columns = {
+        side: [6 + _HOAP2.actuated_joints.index(j) for j in arm]
+        for side, arm in zip(C.SIDES, _HOAP2.arm_joints, strict=True)
+    }
     for _ in range(iterations):
         model.forward(q)
         for side in C.SIDES:

@@ -44,9 +44,10 @@ import mujoco
 import numpy as np
 
 from coop_envs.dualarm.posture import grasp_posture
-from coop_envs.robot import constants as C
+from coop_envs.robot import names as C
 from coop_envs.robot.mjcf import asset_path
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.registry import robot_spec
 from coop_envs.sim.scene import RobotIndex, robot_prefix
 
 __all__ = [
@@ -58,6 +59,8 @@ __all__ = [
     "ShakeSceneConfig",
     "ShakeSceneError",
 ]
+
+_HOAP2 = robot_spec("hoap2_like")  # §6.5 runs on the HOAP-2-scale humanoid
 
 OBJECT_MASS = 0.5  # [kg] §6.5
 OBJECT_INERTIA = (1.92e-3, 0.833e-3, 1.92e-3)  # [kg·m²] §6.5
@@ -131,6 +134,7 @@ class ShakeScene:
         model: the compiled :class:`mujoco.MjModel`.
         robots: one :class:`~coop_envs.sim.scene.RobotIndex` (for the sensor read-out).
         robot: that index.
+        robot_spec: the HOAP-2-scale humanoid's :class:`~coop_envs.robot.spec.RobotSpec`.
         q_grasp: Pinocchio configuration (35,) of the keyframe (arms on the box).
         object_position_grasp: (3,) box centre in the keyframe [m].
         object_body, object_qpos, object_qvel, palm_geoms, palm_sites, support_mocap.
@@ -164,7 +168,7 @@ class ShakeScene:
         for key in list(child.keys):
             child.delete(key)
         child.nkey = 0
-        for joint in C.ACTUATED_JOINTS:
+        for joint in _HOAP2.actuated_joints:
             for name in (C.position_actuator(joint), C.velocity_actuator(joint)):
                 child.delete(child.actuator(name))
         for side in C.SIDES:
@@ -173,7 +177,7 @@ class ShakeScene:
             mujoco.mju_quat2Mat(rot, np.asarray(site.quat, dtype=float))
             thickness = 0.002
             centre = np.asarray(site.pos) + rot.reshape(3, 3) @ np.array([0, 0, -thickness])
-            child.body(C.HAND_BODIES[side]).add_geom(
+            child.body(_HOAP2.hand_bodies[C.SIDES.index(side)]).add_geom(
                 name=f"palm_{side}",
                 type=mujoco.mjtGeom.mjGEOM_BOX,
                 size=[cfg.palm_half_size, cfg.palm_half_size, thickness],
@@ -190,7 +194,7 @@ class ShakeScene:
                 rgba=[0.2, 0.2, 0.25, 1],
             )
         frame = spec.worldbody.add_frame(pos=[0.0, 0.0, 0.0])
-        frame.attach_body(child.body(C.ROOT_BODY), _PREFIX, "")
+        frame.attach_body(child.body(_HOAP2.root_body), _PREFIX, "")
 
         body = spec.worldbody.add_body(name="object", pos=self.object_position_grasp.tolist())
         body.add_freejoint(name="object_root")
@@ -238,21 +242,21 @@ class ShakeScene:
         def ids(obj, names) -> np.ndarray:
             return np.array([mujoco.mj_name2id(m, obj, _PREFIX + n) for n in names], dtype=int)
 
-        root = m.joint(_PREFIX + C.ROOT_JOINT)
+        root = m.joint(_PREFIX + _HOAP2.root_joint)
         qadr, vadr = int(root.qposadr[0]), int(root.dofadr[0])
         empty = np.zeros(0, dtype=int)
         self.robot = RobotIndex(
             prefix=_PREFIX,
-            qpos=slice(qadr, qadr + 7 + C.NUM_ACTUATED),
-            qvel=slice(vadr, vadr + 6 + C.NUM_ACTUATED),
+            qpos=slice(qadr, qadr + 7 + _HOAP2.num_actuated),
+            qvel=slice(vadr, vadr + 6 + _HOAP2.num_actuated),
             position_actuators=empty,
             velocity_actuators=empty,
             torque_actuators=ids(
-                o.mjOBJ_ACTUATOR, [C.torque_actuator(j) for j in C.ACTUATED_JOINTS]
+                o.mjOBJ_ACTUATOR, [C.torque_actuator(j) for j in _HOAP2.actuated_joints]
             ),
-            waist_body=int(ids(o.mjOBJ_BODY, [C.ROOT_BODY])[0]),
-            foot_bodies=ids(o.mjOBJ_BODY, [C.FOOT_BODIES[s] for s in C.SIDES]),
-            hand_bodies=ids(o.mjOBJ_BODY, [C.HAND_BODIES[s] for s in C.SIDES]),
+            waist_body=int(ids(o.mjOBJ_BODY, [_HOAP2.root_body])[0]),
+            foot_bodies=ids(o.mjOBJ_BODY, list(_HOAP2.foot_bodies)),
+            hand_bodies=ids(o.mjOBJ_BODY, list(_HOAP2.hand_bodies)),
             sole_sites=ids(o.mjOBJ_SITE, [C.SOLE_SITES[s] for s in C.SIDES]),
             grasp_sites=ids(o.mjOBJ_SITE, [C.GRASP_SITES[s] for s in C.SIDES]),
             ankle_ft_sites=ids(o.mjOBJ_SITE, [C.ANKLE_FT_SITES[s] for s in C.SIDES]),
@@ -262,6 +266,7 @@ class ShakeScene:
             welds=empty,
         )
         self.robots = (self.robot,)
+        self.robot_spec = _HOAP2
         self.palm_geoms = ids(o.mjOBJ_GEOM, [f"palm_{s}" for s in C.SIDES])
         self.palm_sites = self.robot.grasp_sites
         self.object_body = m.body("object").id

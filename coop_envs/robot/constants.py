@@ -1,14 +1,38 @@
-"""Names shared by the model generator, the Pinocchio wrapper, the scene and the controllers.
+"""Joint and body names of the generated humanoids (``hrp2_like``, ``hoap2_like``).
 
-Everything that addresses the humanoid model by name goes through these constants, so the MJCF,
-the Pinocchio model and the read-out never disagree on a spelling. In a scene every name below
-is prefixed with the robot's prefix (:func:`coop_envs.sim.scene.robot_prefix`).
+The model generator (:mod:`coop_envs.robot.mjcf`), the parameter sets and this family's
+:class:`~coop_envs.robot.spec.RobotSpec` use them; code outside ``coop_envs/robot/`` takes joint
+and body names from a robot's spec, so that it runs on any robot. The names every robot shares
+(sites, sensors, actuators) are in :mod:`coop_envs.robot.names` and re-exported here, for the
+generator. In a scene every name is prefixed with the robot's prefix
+(:func:`coop_envs.sim.scene.robot_prefix`).
 
 Frames: every body frame is parallel to {W} in the zero configuration (x forward, y left, z up);
 the right side is at −y. Joint axes are the body's x (roll), y (pitch) or z (yaw) axis.
 """
 
 from __future__ import annotations
+
+from coop_envs.robot.names import (
+    ANKLE_FT_SITES,
+    FT_SITES,
+    GRASP_SITES,
+    IMU_ACC_SENSOR,
+    IMU_GYRO_SENSOR,
+    IMU_QUAT_SENSOR,
+    IMU_SITE,
+    SIDES,
+    SOLE_GEOMS,
+    SOLE_SITES,
+    WRIST_FT_SITES,
+    encoder_position_sensor,
+    encoder_velocity_sensor,
+    force_sensor,
+    position_actuator,
+    torque_actuator,
+    torque_sensor,
+    velocity_actuator,
+)
 
 __all__ = [
     "ACTUATED_JOINTS",
@@ -39,8 +63,6 @@ __all__ = [
     "torque_sensor",
     "velocity_actuator",
 ]
-
-SIDES = ("right", "left")
 
 ROOT_BODY = "waist"
 ROOT_JOINT = "root"
@@ -73,53 +95,3 @@ NUM_ACTUATED = len(ACTUATED_JOINTS)  # 28
 
 FOOT_BODIES = {side: f"{side}_foot" for side in SIDES}
 HAND_BODIES = {side: f"{side}_hand" for side in SIDES}
-
-# Sole centre: on the bottom face of the sole box, axes parallel to the foot (z up).
-SOLE_SITES = {side: f"sole_{side}" for side in SIDES}
-SOLE_GEOMS = {side: f"sole_{side}_box" for side in SIDES}
-# Grasp frame {H}: z = palm normal (into a grasped object), y = along the fingers.
-GRASP_SITES = {side: f"grasp_{side}" for side in SIDES}
-# F/T sensor frames: on the foot (hand) body at its junction with the ankle-roll (wrist-roll) link.
-ANKLE_FT_SITES = {side: f"ankle_ft_{side}" for side in SIDES}
-WRIST_FT_SITES = {side: f"wrist_ft_{side}" for side in SIDES}
-FT_SITES = (*ANKLE_FT_SITES.values(), *WRIST_FT_SITES.values())
-IMU_SITE = "imu"
-
-IMU_QUAT_SENSOR = "imu_quat"
-IMU_GYRO_SENSOR = "imu_gyro"
-IMU_ACC_SENSOR = "imu_acc"
-
-
-def encoder_position_sensor(joint: str) -> str:
-    """Name of the joint-position (encoder) sensor of ``joint``."""
-    return f"{joint}_pos"
-
-
-def encoder_velocity_sensor(joint: str) -> str:
-    """Name of the joint-velocity sensor of ``joint``."""
-    return f"{joint}_vel"
-
-
-def force_sensor(site: str) -> str:
-    """Name of the 3-axis force sensor on F/T ``site``."""
-    return f"{site}_force"
-
-
-def torque_sensor(site: str) -> str:
-    """Name of the 3-axis torque sensor on F/T ``site``."""
-    return f"{site}_torque"
-
-
-def position_actuator(joint: str) -> str:
-    """Name of the position servo (gain kp, ctrl = q_des [rad]) of ``joint``."""
-    return f"{joint}_kp"
-
-
-def velocity_actuator(joint: str) -> str:
-    """Name of the velocity servo (gain kv, ctrl = q̇_des [rad/s]) of ``joint``."""
-    return f"{joint}_kv"
-
-
-def torque_actuator(joint: str) -> str:
-    """Name of the torque feed-forward motor (ctrl = τ_ff [N·m]) of ``joint``."""
-    return f"{joint}_tau"

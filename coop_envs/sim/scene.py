@@ -28,8 +28,9 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from coop_envs.robot import constants as C
-from coop_envs.robot.mjcf import PARAMS_BY_NAME, asset_path, half_sitting_qpos
+from coop_envs.robot import names as C
+from coop_envs.robot import registry
+from coop_envs.robot.mjcf import PARAMS_BY_NAME
 
 __all__ = [
     "FLOOR_MATERIAL",
@@ -65,6 +66,10 @@ _OBJECT_DEFAULTS = {
         "margin_y": 0.03,
         "pairs_y": 0.3,
     },
+    # the G1 (33.3 kg, 1.32 m): the HRP-2 box scaled to the G1's carry posture (hands 0.44 m
+    # apart against 0.50, grasp 0.85 m high against 0.81) and 1.5 kg per robot, 4.5 % of its
+    # mass as 2.5 kg is 4.3 % of HRP-2's 58 kg; the pairs 0.75 m apart (shoulders 0.4 m wide)
+    "g1": {"length_x": 0.4, "height_z": 0.25, "mass": 1.5, "margin_y": 0.08, "pairs_y": 0.75},
 }
 
 
@@ -125,12 +130,13 @@ class SceneConfig:
         n_robots: 1, 2 or 4.
         layout: ``"alone"``, ``"facing"`` or ``"two_pairs"``; ``None`` picks the one for
             ``n_robots``. Must agree with ``n_robots``.
-        robot: shipped humanoid model, ``"hrp2_like"`` or ``"hoap2_like"``.
+        robot: a robot of :data:`coop_envs.robot.registry.ROBOTS`: ``"hrp2_like"``,
+            ``"hoap2_like"`` or ``"g1"`` (the G1 needs ``pip install 'coop-envs[g1]'``).
         with_object: whether to add the object (and the grasp welds).
         object_size: full edge lengths (x, y, z) of the box [m]; ``None``: x and z from the
             robot model's defaults, y spanning all hands plus a margin.
         object_mass: [kg]; ``None``: the robot model's default per robot times ``n_robots``
-            (2.5 kg per HRP-2, 0.5 kg per HOAP-2).
+            (2.5 kg per HRP-2, 0.5 kg per HOAP-2, 1.5 kg per G1).
         object_inertia: principal moments (3,) [kg·m²] about the box axes; ``None``: solid box.
         timestep: physics step [s].
         control_period: controller period [s], an integer multiple of ``timestep``.
@@ -165,8 +171,8 @@ class SceneConfig:
                 f"layout {self.layout!r} places {LAYOUTS[self.layout]} robot(s), but n_robots is "
                 f"{self.n_robots}; use layout={_LAYOUT_BY_COUNT[self.n_robots]!r} or None"
             )
-        if self.robot not in PARAMS_BY_NAME:
-            raise ConfigError(f"robot must be one of {sorted(PARAMS_BY_NAME)}, got {self.robot!r}")
+        if self.robot not in registry.ROBOTS:
+            raise ConfigError(f"robot must be one of {list(registry.ROBOTS)}, got {self.robot!r}")
         if not (math.isfinite(self.timestep) and self.timestep > 0):
             raise ConfigError(f"timestep must be a positive number of seconds, got {self.timestep}")
         if not (math.isfinite(self.control_period) and self.control_period > 0):
@@ -215,11 +221,11 @@ class RobotIndex(NamedTuple):
     """Where robot ``i``'s elements live in the compiled model (all precomputed)."""
 
     prefix: str
-    qpos: slice  # (35,) its free joint then its 28 joints
-    qvel: slice  # (34,)
-    position_actuators: np.ndarray  # (28,) int, ctrl = q_des [rad]
-    velocity_actuators: np.ndarray  # (28,) int, ctrl = q̇_des [rad/s]
-    torque_actuators: np.ndarray  # (28,) int, ctrl = τ_ff [N·m]
+    qpos: slice  # (7 + joints,) its free joint then its joints (28; 29 on the G1)
+    qvel: slice  # (6 + joints,)
+    position_actuators: np.ndarray  # (joints,) int, ctrl = q_des [rad]
+    velocity_actuators: np.ndarray  # (joints,) int, ctrl = q̇_des [rad/s]
+    torque_actuators: np.ndarray  # (joints,) int, ctrl = τ_ff [N·m]
     waist_body: int
     foot_bodies: np.ndarray  # (2,) right, left
     hand_bodies: np.ndarray  # (2,)
@@ -289,7 +295,11 @@ class Scene:
 
     Attributes:
         config: the configuration.
-        params: the robot model's :class:`~coop_envs.robot.params.HumanoidParams`.
+        robot_spec: the robot's :class:`~coop_envs.robot.spec.RobotSpec` (joint and body names).
+        params: the :class:`~coop_envs.robot.params.HumanoidParams` of a generated robot
+            (``hrp2_like``, ``hoap2_like``); ``None`` for the G1.
+        half_sitting, carry_posture: (joints,) the joint angles of the ``stand`` and the
+            ``grasp`` keyframes [rad] (:mod:`coop_envs.robot.registry`).
         object_size, object_mass, object_inertia: the object actually built (defaults resolved).
         object_position_grasp: (3,) object CoM in the ``grasp`` keyframe [m].
         spec: the composed :class:`mujoco.MjSpec` (``spec.to_xml()`` gives the scene MJCF).
@@ -305,12 +315,15 @@ class Scene:
     def __init__(self, config: SceneConfig | None = None) -> None:
         self.config = config if config is not None else SceneConfig()
         cfg = self.config
-        self.params = PARAMS_BY_NAME[cfg.robot]
+        self.robot_spec = registry.robot_spec(cfg.robot)
+        self.params = PARAMS_BY_NAME.get(cfg.robot)
+        self.half_sitting = registry.half_sitting_posture(cfg.robot)
+        self.carry_posture = registry.carry_posture(cfg.robot)
         self.n_substeps = cfg.n_substeps
         defaults = _OBJECT_DEFAULTS[cfg.robot]
 
-        carry_qpos = half_sitting_qpos(self.params)
-        carry_qpos[7:] = self.params.carry_posture()
+        carry_qpos = registry.half_sitting_qpos(cfg.robot)
+        carry_qpos[7:] = self.carry_posture
         # grasp frames of one robot in the carry posture, waist at (0, 0, z): (2, 3), (2, 3, 3)
         grasp_local = self._grasp_sites_in_base(carry_qpos)
         reach = float(np.mean(grasp_local[:, 0]))
@@ -370,7 +383,7 @@ class Scene:
             material=FLOOR_MATERIAL,
         )
         for i, (x, y, _, yaw) in enumerate(self.base_poses):
-            child = mujoco.MjSpec.from_file(str(asset_path(cfg.robot)))
+            child = registry.mujoco_spec(cfg.robot)
             child.option.timestep = cfg.timestep
             for key in list(child.keys):
                 child.delete(key)
@@ -379,7 +392,7 @@ class Scene:
                 if geom.contype == 0 and geom.conaffinity == 0:
                     geom.rgba = robot_colour(i)
             frame = spec.worldbody.add_frame(pos=[x, y, 0.0], quat=_yaw_quat(yaw).tolist())
-            frame.attach_body(child.body(C.ROOT_BODY), robot_prefix(i), "")
+            frame.attach_body(child.body(self.robot_spec.root_body), robot_prefix(i), "")
 
         if cfg.with_object:
             body = spec.worldbody.add_body(
@@ -432,7 +445,7 @@ class Scene:
         self._index()
 
     def _grasp_sites_in_base(self, qpos: np.ndarray) -> np.ndarray:
-        model = mujoco.MjModel.from_xml_path(str(asset_path(self.config.robot)))
+        model = registry.mujoco_spec(self.config.robot, visual_meshes=False).compile()
         data = mujoco.MjData(model)
         data.qpos[:] = qpos
         mujoco.mj_kinematics(model, data)
@@ -442,7 +455,7 @@ class Scene:
 
     def _add_keyframes(self, spec: mujoco.MjSpec, carry_qpos: np.ndarray) -> None:
         cfg = self.config
-        stand_qpos = half_sitting_qpos(self.params)
+        stand_qpos = registry.half_sitting_qpos(cfg.robot)
         grasp, stand = [], []
         for x, y, z, yaw in self.base_poses:
             for source, out in ((carry_qpos, grasp), (stand_qpos, stand)):
@@ -450,13 +463,9 @@ class Scene:
                 q[:3] = (x, y, z)
                 q[3:7] = _yaw_quat(yaw)
                 out.append(q)
-        grasp_ctrl = np.tile(
-            np.concatenate([self.params.carry_posture(), np.zeros(2 * C.NUM_ACTUATED)]),
-            cfg.n_robots,
-        )
-        stand_ctrl = np.tile(
-            np.concatenate([self.params.half_sitting(), np.zeros(2 * C.NUM_ACTUATED)]), cfg.n_robots
-        )
+        n = self.robot_spec.num_actuated
+        grasp_ctrl = np.tile(np.concatenate([self.carry_posture, np.zeros(2 * n)]), cfg.n_robots)
+        stand_ctrl = np.tile(np.concatenate([self.half_sitting, np.zeros(2 * n)]), cfg.n_robots)
         if cfg.with_object:
             grasp.append(np.concatenate([self.object_position_grasp, [1, 0, 0, 0]]))
             stand.append(np.array([0, 0, 0.5 * self.object_size[2], 1, 0, 0, 0]))
@@ -470,10 +479,12 @@ class Scene:
             return np.array([mujoco.mj_name2id(m, obj, n) for n in names], dtype=int)
 
         o = mujoco.mjtObj
+        robot = self.robot_spec
+        joints, n = robot.actuated_joints, robot.num_actuated
         robots = []
         for i in range(self.config.n_robots):
             p = robot_prefix(i)
-            root = m.joint(p + C.ROOT_JOINT)
+            root = m.joint(p + robot.root_joint)
             qadr, vadr = int(root.qposadr[0]), int(root.dofadr[0])
             welds = (
                 ids(o.mjOBJ_EQUALITY, [f"{p}weld_{s}" for s in C.SIDES])
@@ -483,20 +494,20 @@ class Scene:
             robots.append(
                 RobotIndex(
                     prefix=p,
-                    qpos=slice(qadr, qadr + 7 + C.NUM_ACTUATED),
-                    qvel=slice(vadr, vadr + 6 + C.NUM_ACTUATED),
+                    qpos=slice(qadr, qadr + 7 + n),
+                    qvel=slice(vadr, vadr + 6 + n),
                     position_actuators=ids(
-                        o.mjOBJ_ACTUATOR, [p + C.position_actuator(j) for j in C.ACTUATED_JOINTS]
+                        o.mjOBJ_ACTUATOR, [p + C.position_actuator(j) for j in joints]
                     ),
                     velocity_actuators=ids(
-                        o.mjOBJ_ACTUATOR, [p + C.velocity_actuator(j) for j in C.ACTUATED_JOINTS]
+                        o.mjOBJ_ACTUATOR, [p + C.velocity_actuator(j) for j in joints]
                     ),
                     torque_actuators=ids(
-                        o.mjOBJ_ACTUATOR, [p + C.torque_actuator(j) for j in C.ACTUATED_JOINTS]
+                        o.mjOBJ_ACTUATOR, [p + C.torque_actuator(j) for j in joints]
                     ),
-                    waist_body=int(ids(o.mjOBJ_BODY, [p + C.ROOT_BODY])[0]),
-                    foot_bodies=ids(o.mjOBJ_BODY, [p + C.FOOT_BODIES[s] for s in C.SIDES]),
-                    hand_bodies=ids(o.mjOBJ_BODY, [p + C.HAND_BODIES[s] for s in C.SIDES]),
+                    waist_body=int(ids(o.mjOBJ_BODY, [p + robot.root_body])[0]),
+                    foot_bodies=ids(o.mjOBJ_BODY, [p + b for b in robot.foot_bodies]),
+                    hand_bodies=ids(o.mjOBJ_BODY, [p + b for b in robot.hand_bodies]),
                     sole_sites=ids(o.mjOBJ_SITE, [p + C.SOLE_SITES[s] for s in C.SIDES]),
                     grasp_sites=ids(o.mjOBJ_SITE, [p + C.GRASP_SITES[s] for s in C.SIDES]),
                     ankle_ft_sites=ids(o.mjOBJ_SITE, [p + C.ANKLE_FT_SITES[s] for s in C.SIDES]),
@@ -521,7 +532,7 @@ class Scene:
             self.object_body = -1
             self.object_qpos = self.object_qvel = slice(0, 0)
             self.welds = -np.ones((self.config.n_robots, 2), dtype=int)
-        self.position_actuators = np.stack([r.position_actuators for r in self.robots])  # (n, 28)
+        self.position_actuators = np.stack([r.position_actuators for r in self.robots])  # (n, j)
         self.velocity_actuators = np.stack([r.velocity_actuators for r in self.robots])
         self.torque_actuators = np.stack([r.torque_actuators for r in self.robots])
 
@@ -586,9 +597,11 @@ class Scene:
     def set_servo(self, data: mujoco.MjData, q_des, qd_des=None, tau_ff=None) -> None:
         """Set the drives of all robots: ``q_des``, ``q̇_des`` (default 0), ``τ_ff`` (default 0).
 
-        Each array is (n_robots, 28) in :data:`ACTUATED_JOINTS` order [rad, rad/s, N·m].
+        Each array is (n_robots, joints) in the robot's actuated order
+        (:attr:`RobotSpec.actuated_joints <coop_envs.robot.spec.RobotSpec.actuated_joints>`)
+        [rad, rad/s, N·m].
         """
-        shape = (self.config.n_robots, C.NUM_ACTUATED)
+        shape = (self.config.n_robots, self.robot_spec.num_actuated)
         data.ctrl[self.position_actuators] = _as_shape(q_des, shape, "q_des")
         data.ctrl[self.velocity_actuators] = (
             0.0 if qd_des is None else _as_shape(qd_des, shape, "qd_des")

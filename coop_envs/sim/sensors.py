@@ -29,7 +29,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from coop_envs.robot import constants as C
+from coop_envs.robot import names as C
 from coop_envs.sim.scene import FRAME_AXES, Scene, frame_axis_sensor
 from coop_envs.sim.zmp import ZmpEstimate, zmp_from_ankle_ft
 from coop_envs.spatial import skew
@@ -40,8 +40,8 @@ __all__ = ["SensorReading", "SensorReadout"]
 class SensorReading(NamedTuple):
     """One read-out; the leading axis is the robot, the second (where 2) right then left."""
 
-    joint_pos: np.ndarray  # (n, 28) [rad], ACTUATED_JOINTS order
-    joint_vel: np.ndarray  # (n, 28) [rad/s]
+    joint_pos: np.ndarray  # (n, joints) [rad], the robot's actuated order (RobotSpec)
+    joint_vel: np.ndarray  # (n, joints) [rad/s]
     imu_quat: np.ndarray  # (n, 4) waist orientation in {W}, w-x-y-z
     imu_gyro: np.ndarray  # (n, 3) angular velocity in the IMU frame [rad/s]
     imu_acc: np.ndarray  # (n, 3) specific force in the IMU frame [m/s²] (+g up when still)
@@ -80,10 +80,9 @@ class SensorReadout:
                 [np.concatenate([_sensor_adr(m, p + n) for n in names_of]) for p in prefixes]
             )
 
-        self._joint_pos = block(
-            [C.encoder_position_sensor(j) for j in C.ACTUATED_JOINTS]
-        )  # (n, 28)
-        self._joint_vel = block([C.encoder_velocity_sensor(j) for j in C.ACTUATED_JOINTS])
+        joints = scene.robot_spec.actuated_joints
+        self._joint_pos = block([C.encoder_position_sensor(j) for j in joints])  # (n, joints)
+        self._joint_vel = block([C.encoder_velocity_sensor(j) for j in joints])
         self._imu_quat = block([C.IMU_QUAT_SENSOR])  # (n, 4)
         self._imu_gyro = block([C.IMU_GYRO_SENSOR])
         self._imu_acc = block([C.IMU_ACC_SENSOR])
@@ -165,8 +164,9 @@ class SensorReadout:
         self._direct = np.concatenate(
             [self._joint_pos, self._joint_vel, self._imu_quat, self._imu_gyro, self._imu_acc],
             axis=1,
-        )  # (n, 66)
+        )  # (n, 2 joints + 10)
         self._n = len(prefixes)
+        self._joints = len(joints)
         self._width = self._direct.shape[1] + 4 * 12
         # what one substep copies: the sensor values read (direct channels, then the F/T) and
         # the F/T sites' orientations; the read-out is computed from them after the substeps
@@ -235,7 +235,7 @@ class SensorReadout:
     def _reading(self, rows: np.ndarray) -> SensorReading:
         """The :class:`SensorReading` whose fields are views of the flat rows (n, width)."""
         n, d = self._n, self._direct.shape[1]
-        a = C.NUM_ACTUATED
+        a = self._joints
 
         def wrench(start: int) -> np.ndarray:
             return rows[:, start : start + 12].reshape(n, 2, 6)

@@ -43,7 +43,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from coop_envs.robot.constants import (
+from coop_envs.robot.names import (
     IMU_ACC_SENSOR,
     IMU_GYRO_SENSOR,
     IMU_QUAT_SENSOR,
@@ -56,12 +56,14 @@ __all__ = [
     "ANKLE_FT_SITES",
     "ARMATURE",
     "ARM_JOINTS",
+    "CARRY_POSTURE",
     "EFFORT_LIMITS",
     "FOOT_BODIES",
     "FT_SITES",
     "GRASP_POS",
     "GRASP_QUAT",
     "GRASP_SITES",
+    "HALF_SITTING_POSTURE",
     "HAND_BODIES",
     "IMU_ACC_SENSOR",
     "IMU_GYRO_SENSOR",
@@ -85,6 +87,7 @@ __all__ = [
     "URDF_SUBPATH",
     "VELOCITY_LIMITS",
     "WAIST_JOINTS",
+    "WALKING",
     "WRIST_FT_SITES",
     "SiteSpec",
     "reflected_inertia",
@@ -240,6 +243,34 @@ STAND_POSTURE = _per_joint(
     leg=(-0.1, 0.0, 0.0, 0.3, -0.2, 0.0), waist=(0.0, 0.0, 0.0), arm=(0.0,) * 7
 )
 
+# The walking posture (chosen here, as HRP-2's half-sitting): knees bent so that the ZMP
+# walker keeps its CoM at a constant height below the straight-leg height (hip pitch + knee +
+# ankle pitch = 0 keeps the soles flat). The pelvis is 4.2 cm lower than in STAND_POSTURE
+# (0.742 against 0.785 m) and the CoM at 0.665 m; HRP-2's half-sitting bends its knee 0.87 rad
+# for a 5.7 cm drop. The arms hang as in STAND_POSTURE.
+HALF_SITTING_POSTURE = _per_joint(
+    leg=(-0.4, 0.0, 0.0, 0.8, -0.4, 0.0), waist=(0.0, 0.0, 0.0), arm=(0.0,) * 7
+)
+
+
+def _mirrored(posture: dict[str, float], arm) -> dict[str, float]:
+    """``posture`` with the arms of ``arm`` (the left arm's values; roll and yaw mirrored on
+    the right, as the URDF's ranges are)."""
+    values = dict(posture)
+    for side in SIDES:
+        sign = -1.0 if side == "right" else 1.0
+        for joint, q in zip(ARM_JOINTS[side], arm, strict=True):
+            values[joint] = sign * q if ("roll" in joint or "yaw" in joint) else q
+    return values
+
+
+# The carry posture (chosen): HALF_SITTING_POSTURE's legs with the upper arms raised 0.3 rad
+# forward, the elbows bent 0.3 rad so that the forearms stay level, and the wrists turned
+# 1.45 rad (of their ±1.61) so that the palms face forward: the grasp frames' z axes point
+# 11.6° inward of +x, the grasp sites at x 0.28 m, y ±0.22 m, z 0.85 m from the pelvis's
+# ground point (measured, tests/test_robot_g1.py); the CoM at 0.667 m, 5.4 cm ahead of it.
+CARRY_POSTURE = _mirrored(HALF_SITTING_POSTURE, (-0.3, 0.0, 0.0, 0.3, 0.0, 0.0, 1.45))
+
 FOOT_BODIES = {side: f"{side}_ankle_roll_link" for side in SIDES}
 # The rubber hand stays its own body in MuJoCo (its wrist F/T site is referenced by sensors,
 # so the compiler does not fuse it into the wrist-yaw link) and is a frame in Pinocchio.
@@ -300,3 +331,8 @@ SITES = (
     *(SiteSpec(ANKLE_FT_SITES[s], FOOT_BODIES[s]) for s in SIDES),
     *(SiteSpec(WRIST_FT_SITES[s], HAND_BODIES[s]) for s in SIDES),
 )
+
+
+# The walking controller's parameters for the G1 (WalkingControllerConfig fields; the others
+# keep HRP-2's values). Chosen and measured here; docs/g1.md gives the reasons and the runs.
+WALKING = {}

@@ -26,7 +26,9 @@ link's mass and inertia (the same file feeds Pinocchio, :mod:`~coop_envs.robot.g
 * sensors, in this order: joint position ×29, joint velocity ×29, IMU orientation (framequat,
   w-x-y-z), gyro, accelerometer at ``imu``, then force and torque at each F/T site (ankle right,
   ankle left, wrist right, wrist left);
-* a ``stand`` keyframe: :data:`constants.STAND_POSTURE`, soles flat on z = 0.
+* keyframes, soles flat on z = 0: ``stand`` (:data:`constants.STAND_POSTURE`, Unitree's) and
+  ``half_sitting`` (:data:`constants.HALF_SITTING_POSTURE`, the walking controller's nominal
+  posture, as on ``hrp2_like``).
 
 Bodies without joints are fused into their parent by MuJoCo's compiler (``fusestatic``, the
 URDF default), except the rubber hands: a sensor references their wrist F/T site, so each hand
@@ -52,7 +54,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from coop_envs.robot import constants as names
+from coop_envs.robot import names
 from coop_envs.robot.g1 import constants as C
 from coop_envs.robot.g1.source import mesh_dir, urdf_path
 from coop_envs.robot.model import ModelMismatchError
@@ -159,15 +161,17 @@ def _add_visual_meshes(spec: mujoco.MjSpec, path: Path) -> None:
             )
 
 
-def stand_qpos(model: mujoco.MjModel) -> np.ndarray:
-    """qpos (36,) of :data:`constants.STAND_POSTURE` with the pelvis above the origin.
+def stand_qpos(model: mujoco.MjModel, posture: dict[str, float] | None = None) -> np.ndarray:
+    """qpos (36,) of ``posture`` (joint → angle [rad]; default :data:`constants.STAND_POSTURE`)
+    with the pelvis above the origin.
 
-    The pelvis height puts the soles on z = 0; the posture keeps them flat (hip pitch + knee +
-    ankle pitch = 0).
+    The pelvis height puts the soles on z = 0; the postures of :mod:`constants` keep them flat
+    (hip pitch + knee + ankle pitch = 0).
     """
+    posture = C.STAND_POSTURE if posture is None else posture
     data = mujoco.MjData(model)
     data.qpos[3] = 1.0
-    data.qpos[7:] = [C.STAND_POSTURE[j] for j in C.ACTUATED_JOINTS]
+    data.qpos[7:] = [posture[j] for j in C.ACTUATED_JOINTS]
     mujoco.mj_kinematics(model, data)
     soles = [data.site(C.SOLE_SITES[side]).xpos[2] for side in C.SIDES]
     qpos = data.qpos.copy()
@@ -251,11 +255,11 @@ def build_spec(visual_meshes: bool = True) -> mujoco.MjSpec:
 
     # The keyframe's pelvis height from the model itself: a copy, compiled before any mesh is
     # loaded (compiling fuses the static bodies in place, and the meshes go on their links).
-    qpos = stand_qpos(spec.copy().compile())
-    key = spec.add_key(name="stand")
-    key.qpos = qpos.tolist()
-    posture = [C.STAND_POSTURE[j] for j in C.ACTUATED_JOINTS]
-    key.ctrl = posture + [0.0] * (2 * N)
+    compiled = spec.copy().compile()
+    for name, posture in (("stand", C.STAND_POSTURE), ("half_sitting", C.HALF_SITTING_POSTURE)):
+        key = spec.add_key(name=name)
+        key.qpos = stand_qpos(compiled, posture).tolist()
+        key.ctrl = [posture[j] for j in C.ACTUATED_JOINTS] + [0.0] * (2 * N)
     if visual_meshes:
         _add_visual_meshes(spec, path)
         spec.compiler.discardvisual = False  # the URDF default drops non-colliding geoms
