@@ -25,6 +25,16 @@ def _register() -> None:
                 kwargs={"n_robots": n_robots},
                 disable_env_checker=False,
             )
+    # carry_v2 (coop_envs.carry_v2): the same entry points under EnvConfig.version = 2
+    for env_id, n_robots in (("coop_envs/CoopCarry-v2", 2), ("coop_envs/CoopCarry4-v2", 4)):
+        if env_id not in gymnasium.registry:
+            gymnasium.register(
+                id=env_id,
+                entry_point="coop_envs.envs.gym_env:CoopCarryEnv",
+                vector_entry_point="coop_envs.envs.vector_env:CoopCarryVectorEnv",
+                kwargs={"n_robots": n_robots, "version": 2},
+                disable_env_checker=False,
+            )
     if "coop_envs/DualArmShake-v0" not in gymnasium.registry:
         gymnasium.register(
             id="coop_envs/DualArmShake-v0",

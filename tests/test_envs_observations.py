@@ -17,6 +17,7 @@ from coop_envs.envs.observations import (
     observation_structure,
     observe,
 )
+from coop_envs.envs.parallel_env import CarryParallelEnv
 
 
 @pytest.mark.parametrize(("n", "size"), [(2, 153), (4, 177)])
@@ -188,3 +189,162 @@ def test_a_sequence_of_cores_is_observed_as_each_alone_bit_for_bit(stepped):
     assert together.shape == (6, 2, observation_size(2)) and together.dtype == np.float32
     for q, core in enumerate(cores):
         np.testing.assert_array_equal(together[q], observe(core, roles[q]))
+
+
+# ---------------------------------------------------------------- the leak tests (issue 30 §1)
+_GROUND_TRUTH = (
+    "qpos",
+    "qvel",
+    "qacc",
+    "xpos",
+    "xquat",
+    "xipos",
+    "site_xpos",
+    "geom_xpos",
+    "subtree_com",
+    "cvel",
+    "cacc",
+    "cfrc_int",
+    "cfrc_ext",
+)
+_ROTATIONS = ("xmat", "ximat", "site_xmat", "geom_xmat")
+
+
+def _scramble_ground_truth(data, seed: int = 5) -> None:
+    """Overwrite what only the simulator knows (poses, velocities, accelerations, CoMs,
+    contact and constraint forces; rotations set to a fixed turn), leaving ``sensordata``."""
+    rng = np.random.default_rng(seed)
+    for name in _GROUND_TRUTH:
+        array = getattr(data, name)
+        array[:] = rng.normal(size=array.shape)
+    turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]).ravel()
+    for name in _ROTATIONS:
+        getattr(data, name)[:] = turn
+
+
+def _scrambled_at_reset(env, monkeypatch, scramble) -> None:
+    """Make ``env``'s core call ``scramble(core)`` right after each reset: before the roles
+    and the first observation are made (``settle_time=0``)."""
+    core = env.core
+    reset = core.reset
+
+    def reset_then_scramble(rng):
+        reset(rng)
+        scramble(core)
+
+    monkeypatch.setattr(core, "reset", reset_then_scramble)
+
+
+def _reset_pair(version, monkeypatch, scramble, **kwargs):
+    """The first observations of two equal environments reset with one seed, ``scramble``
+    applied to the second's core after its reset."""
+    settings = {"settle_time": 0.0, "max_cycles": 20, "version": version, **kwargs}
+    plain, scrambled = CarryParallelEnv(**settings), CarryParallelEnv(**settings)
+    _scrambled_at_reset(scrambled, monkeypatch, scramble)
+    first = plain.reset(seed=2)[0]
+    second = scrambled.reset(seed=2)[0]
+    return plain, np.stack(list(first.values())), np.stack(list(second.values()))
+
+
+def test_carry_v2_reset_observation_reads_no_ground_truth(monkeypatch):
+    """The roles and the first observation (``settle_time=0``) of carry_v2 come from the
+    sensors and the controller: scrambling the simulator's state after the reset, before they
+    are made, changes nothing."""
+    _, plain, scrambled = _reset_pair(
+        2, monkeypatch, lambda core: _scramble_ground_truth(core.data)
+    )
+    np.testing.assert_array_equal(scrambled, plain)
+
+
+def test_the_reset_leak_test_catches_carry_v1(monkeypatch):
+    """The same scramble on carry_v1: its roles (simulator poses at the reset) and its first
+    observation's CoM, soles and hands (simulator values) change, so the test above fails on
+    carry_v1's observation."""
+    env, plain, scrambled = _reset_pair(
+        1, monkeypatch, lambda core: _scramble_ground_truth(core.data)
+    )
+    s = env.observation_structure
+    changed = {name for name, rows in s.items() if np.any(scrambled[:, rows] != plain[:, rows])}
+    assert {"role", "com", "swing_sole", "object_position_error"} <= changed
+    assert "joint_pos" not in changed and "hand_wrench" not in changed  # the sensors
+
+
+def _reread_scrambled_sensors(core) -> None:
+    """Scramble ``sensordata`` and read the sensors again, as the core's reset does."""
+    data = core.data
+    data.sensordata[:] += np.random.default_rng(6).normal(scale=0.05, size=data.sensordata.shape)
+    core.reading = core.readout.read(data)
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_scrambled_sensordata_reaches_the_reset_observation(monkeypatch, version):
+    """The other half: the sensors do feed the observation. Scrambled ``sensordata`` (read
+    again as the reset reads it) moves the encoder, IMU and F/T entries, and in carry_v2 the
+    CoM the controller estimates from the encoders and the IMU."""
+    env, plain, scrambled = _reset_pair(version, monkeypatch, _reread_scrambled_sensors)
+    s = env.observation_structure
+    imu = "imu_quat" if version == 1 else "gravity"
+    moved = ["joint_pos", "joint_vel", "imu_gyro", imu, "hand_wrench"]
+    if version == 2:
+        moved.append("com")
+    for name in moved:
+        assert np.any(scrambled[:, s[name]] != plain[:, s[name]]), name
+
+
+def _step_pair(version, monkeypatch, last_step):
+    """Two equal environments stepped 30 decisions of one control period with the same
+    random actions; ``last_step(env)`` applied to the second before its last step. Returns
+    the environment and the two last observations (robots stacked)."""
+    settings = {"decision_period": 0.005, "max_cycles": 40, "version": version}
+    envs = [CarryParallelEnv(**settings), CarryParallelEnv(**settings)]
+    rng = np.random.default_rng(8)
+    actions = [
+        {f"humanoid_{i}": rng.uniform(-0.3, 0.3, 22).astype(np.float32) for i in range(2)}
+        for _ in range(30)
+    ]
+    last = []
+    for k, env in enumerate(envs):
+        env.reset(seed=4)
+        for j, action in enumerate(actions):
+            if k == 1 and j == len(actions) - 1:
+                last_step(env)
+            observations = env.step(action)[0]
+        last.append(np.stack(list(observations.values())))
+    return envs[0], last[0], last[1]
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_ground_truth_scrambled_before_the_observation_of_a_step_changes_nothing(
+    monkeypatch, version
+):
+    """Scramble the simulator's state inside a step, after its physics and metrics and before
+    the observation is made (a period hook): the observation is the unscrambled twin's."""
+
+    def scramble_in_the_step(env):
+        env.core.add_period_hook(lambda core, record: _scramble_ground_truth(core.data))
+
+    _, plain, scrambled = _step_pair(version, monkeypatch, scramble_in_the_step)
+    np.testing.assert_array_equal(scrambled, plain)
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_scrambled_sensordata_reaches_the_observation_of_a_step(monkeypatch, version):
+    """Scramble the ``sensordata`` the physics recorded in the step's last period before the
+    read-out averages it: the encoder, IMU and F/T entries move (the sensors feed the
+    observation after a step too)."""
+    from coop_envs.sim.sensors import SensorReadout
+
+    average = SensorReadout.average
+
+    def scrambled_average(self, sensordata):
+        noise = np.random.default_rng(7).normal(scale=0.05, size=np.shape(sensordata))
+        return average(self, np.asarray(sensordata) + noise)
+
+    def scramble_sensors(env):
+        monkeypatch.setattr(SensorReadout, "average", scrambled_average)
+
+    env, plain, scrambled = _step_pair(version, monkeypatch, scramble_sensors)
+    s = env.observation_structure
+    imu = "imu_quat" if version == 1 else "gravity"
+    for name in ("joint_pos", "joint_vel", "imu_gyro", imu, "hand_wrench"):
+        assert np.any(scrambled[:, s[name]] != plain[:, s[name]]), name

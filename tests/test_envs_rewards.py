@@ -96,9 +96,35 @@ def test_the_terms_of_many_teams_are_each_teams_own_bit_for_bit():
     together = R.reward_terms(teams, cfg, own)
     for b in range(k):
         alone = R.reward_terms(
-            R.RewardInput(float(teams.position_error[b]), *(field[b] for field in teams[1:])),
+            R.RewardInput(
+                float(teams.position_error[b]),
+                *(None if field is None else field[b] for field in teams[1:]),
+            ),
             cfg,
             own,
         )
         for term in R.TERMS:
             np.testing.assert_array_equal(together[term][b], alone[term], err_msg=term)
+
+
+def test_the_moment_term_of_carry_v2():
+    """``internal_moment`` (v2 only): the spike shape on ‖m^I − m^I,des‖ with its own dead band
+    and scale, mixed like the spike term; v1's terms are as they were and need no moments."""
+    cfg = EnvConfig(version=2, team_ratio=0.25, internal_moment_weight=3.0)
+    x = R.RewardInput(
+        position_error=0.0,
+        force_error=np.zeros((2, 3)),
+        margins=np.array([[0.03, 0.03]]),
+        fell=np.array([False, False]),
+        actions=np.zeros((2, 22)),
+        moment_error=np.array([[30.0, 5.0, 15.0]]),  # (30 − 10)/10 = 2, 0, 0.5 over the band
+    )
+    own = np.array([[0, 2], [1, 2]])
+    terms = R.reward_terms(x, cfg, own)
+    assert tuple(terms) == R.TERMS_V2
+    # robot 0: own worst −2, team worst −2; robot 1: own worst −0.5, team −2
+    np.testing.assert_allclose(terms["internal_moment"], 3.0 * np.array([-2.0, -0.875]))
+    v1 = R.reward_terms(x._replace(moment_error=None), EnvConfig(team_ratio=0.25), own)
+    assert tuple(v1) == R.TERMS
+    with pytest.raises(ValueError, match=r"needs RewardInput\.moment_error"):
+        R.reward_terms(x._replace(moment_error=None), cfg, own)

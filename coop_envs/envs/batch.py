@@ -34,10 +34,16 @@ from gymnasium.utils import seeding
 from coop_envs.controllers.carry import run_rounds
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig
 from coop_envs.envs.core import CarryCore, CoreSnapshot, advance_teams, conclude_teams
-from coop_envs.envs.observations import agent_roles, ego_soles, observation_size, observe
-from coop_envs.envs.rewards import TERMS, RewardInput, team_reward_terms
-from coop_envs.envs.state import state_size, team_state
-from coop_envs.envs.termination import termination_reason
+from coop_envs.envs.observations import (
+    agent_roles,
+    ego_soles,
+    observation_size,
+    observe,
+    planned_roles,
+)
+from coop_envs.envs.rewards import RewardInput, team_reward_terms, terms_of
+from coop_envs.envs.state import StateExtras, state_size, team_state
+from coop_envs.envs.termination import episode_end
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.physics import BatchPhysics
 
@@ -130,7 +136,8 @@ class BatchStep(NamedTuple):
 
     observations: np.ndarray  # (k, n, size) float32
     rewards: np.ndarray  # (k, n) the sum of the weighted terms
-    terms: dict[str, np.ndarray]  # term -> (k, n) weighted term (rewards module)
+    terms: dict[str, np.ndarray]  # term -> (k, n) weighted term (rewards module; the
+    # version's terms, rewards.terms_of)
     terminated: np.ndarray  # (k,) bool
     truncated: np.ndarray  # (k,) bool: max_cycles reached without termination
     reasons: list[str | None]  # (k,) termination reason (termination module)
@@ -143,7 +150,7 @@ class BatchStep(NamedTuple):
         """The info of robot ``i`` of row ``q``, as ``carry_v1`` gives it to its agent:
         ``reward_<term>``, ``termination_reason``, ``time``, ``zmp_margin`` (None without a
         valid ZMP) and ``internal_force_error``."""
-        info = {f"reward_{k}": float(self.terms[k][q, i]) for k in TERMS}
+        info = {f"reward_{k}": float(values[q, i]) for k, values in self.terms.items()}
         info["termination_reason"] = self.reasons[q]
         info["time"] = float(self.times[q])
         margin = float(self.zmp_margins[q, i])
@@ -163,10 +170,12 @@ class TeamSnapshot(NamedTuple):
     roles: np.ndarray  # (n, 4)
     footstep_sum: np.ndarray  # (n, 3) footstep residuals summed since each robot's last plan
     footstep_count: np.ndarray  # (n,) decisions in that sum
+    last_action: np.ndarray | None = None  # (n, 22) the last decision's clipped unit actions
+    # (what carry_v2 observes); None in a snapshot that predates it: zeros
 
 
-def _ended(record, limit: float) -> bool:
-    return record is not None and termination_reason(record, limit) is not None
+def _ended(record, config: EnvConfig) -> bool:
+    return record is not None and episode_end(record, config) is not None
 
 
 class CarryBatch:
@@ -198,11 +207,13 @@ class CarryBatch:
         self.n = n = config.n_robots
         humanoid = HumanoidModel(config.robot)
         self.cores = [CarryCore(config, humanoid=humanoid) for _ in range(B)]
-        self.observation_size = observation_size(n)
+        self.observation_size = observation_size(n, config.version)
+        self.terms = terms_of(config)
         self.action_scale = action_scale(config)
         self.rngs = [seeding.np_random(None)[0] for _ in range(B)]
         self.cycles = np.zeros(B, dtype=int)
         self._previous = np.zeros((B, n, ACTION_SIZE))
+        self._last_action = np.zeros((B, n, ACTION_SIZE))  # clipped unit actions
         self._force_error_last: list[np.ndarray | None] = [None] * B
         self._roles = np.zeros((B, n, 4))
         self._footstep_sum = np.zeros((B, n, 3))
@@ -228,22 +239,22 @@ class CarryBatch:
             core.reset(self.rngs[b])
             self.cycles[b] = 0
             self._previous[b] = 0.0
+            self._last_action[b] = 0.0
             self._force_error_last[b] = None
             self._footstep_sum[b] = 0.0
             self._footstep_count[b] = 0
-            self._roles[b] = agent_roles(core)
+            self._roles[b] = agent_roles(core) if self.config.version == 1 else planned_roles(core)
             self._settle(b)
-            out[j] = observe(core, self._roles[b])
+            out[j] = observe(core, self._roles[b], self._observed_actions(b))
         return out
 
     def _settle(self, b: int) -> None:
         """The analytic controller alone for ``settle_time`` (EnvConfig); the step after it
         reports an episode that ended here."""
         core = self.cores[b]
-        limit = self.config.max_internal_force
         for _ in range(self.config.settle_periods):
             record = core.control_step()
-            if _ended(record, limit):
+            if _ended(record, self.config):
                 return
         if core.record is not None and core.record.unstable is None:
             error = np.linalg.norm(core.record.internal_error.reshape(-1, 6)[:, :3], axis=1)
@@ -255,7 +266,6 @@ class CarryBatch:
         actions, already checked and in [−1, 1] (module docstring)."""
         teams = list(range(self.num_teams)) if teams is None else [int(b) for b in teams]
         cfg = self.config
-        limit = cfg.max_internal_force
         m = cfg.periods_per_decision
         interpolate = cfg.residual_mode == "interpolate"
         scaled = actions * self.action_scale  # (k, n, 22)
@@ -266,9 +276,7 @@ class CarryBatch:
             self._footstep_sum[b] += scaled[q, :, feet]
             self._footstep_count[b] += 1
         # a team whose settle ended its episode reports it without stepping
-        records: list[list] = [
-            [core.record] if _ended(core.record, limit) else [] for core in cores
-        ]
+        records: list[list] = [[core.record] if _ended(core.record, cfg) else [] for core in cores]
         live = [q for q in range(len(teams)) if not records[q]]
         for j in range(m):
             # every team's controller up to its robots' IK, all the IK problems solved at once,
@@ -299,7 +307,7 @@ class CarryBatch:
                         if walking.footsteps_planned:
                             self._footstep_sum[b, i] = scaled[q, i, feet]
                             self._footstep_count[b, i] = 1
-                if termination_reason(record, limit) is None:
+                if episode_end(record, cfg) is None:
                     still.append(q)
             live = still
             if not live:
@@ -308,7 +316,7 @@ class CarryBatch:
         out = BatchStep(
             np.empty((k, self.n, self.observation_size), dtype=np.float32),
             np.empty((k, self.n)),
-            {term: np.empty((k, self.n)) for term in TERMS},
+            {term: np.empty((k, self.n)) for term in self.terms},
             np.empty(k, dtype=bool),
             np.empty(k, dtype=bool),
             [None] * k,
@@ -317,7 +325,9 @@ class CarryBatch:
             np.empty((k, self.n)),
         )
         w0 = time.perf_counter()
-        out.observations[:] = observe(cores, self._roles[teams])
+        self._last_action[teams] = actions
+        observed = self._last_action[teams] if cfg.version >= 2 else None
+        out.observations[:] = observe(cores, self._roles[teams], observed)
         w1 = time.perf_counter()
         self._previous[teams] = scaled
         self._outcomes(teams, records, actions, out)
@@ -335,10 +345,18 @@ class CarryBatch:
         cfg = self.config
         counts = [len(r) for r in records]
         internal = np.stack([record.internal_error for team in records for record in team])
-        errors = np.linalg.norm(internal.reshape(len(internal), -1, 6)[..., :3], axis=-1)
+        wrenches = internal.reshape(len(internal), -1, 6)
+        errors = np.linalg.norm(wrenches[..., :3], axis=-1)
+        moments = np.linalg.norm(wrenches[..., 3:], axis=-1) if cfg.version >= 2 else None
         ends = np.cumsum(counts)
         inputs = [
-            self._reward_input(b, records[q], errors[end - count : end], actions[q])
+            self._reward_input(
+                b,
+                records[q],
+                errors[end - count : end],
+                actions[q],
+                None if moments is None else moments[end - count : end],
+            )
             for q, (b, count, end) in enumerate(zip(teams, counts, ends, strict=True))
         ]
         groups: dict[tuple, list[int]] = {}
@@ -352,18 +370,27 @@ class CarryBatch:
             )
             terms = team_reward_terms(stacked, cfg, own)
             where = slice(None) if len(rows) == len(inputs) else np.array(rows)  # rows in order
-            for term in TERMS:
+            for term in self.terms:
                 out.terms[term][where] = terms[term]
             out.rewards[where] = sum(terms.values())
         for q, b in enumerate(teams):
             self._end_of_step(q, b, records[q][-1], inputs[q].force_error[-1], out)
 
     def _reward_input(
-        self, b: int, records: list, force_error: np.ndarray, clipped: np.ndarray
+        self,
+        b: int,
+        records: list,
+        force_error: np.ndarray,
+        clipped: np.ndarray,
+        moment_error: np.ndarray | None = None,
     ) -> RewardInput:
         """Team ``b``'s :class:`RewardInput` from its step's records and their (K, L) force
-        errors ‖f^I − f^I,des‖ (a NaN row where a period ended unstable)."""
+        errors ‖f^I − f^I,des‖ (a NaN row where a period ended unstable) and, for
+        ``carry_v2``, moment errors ‖m^I − m^I,des‖ (the same rows)."""
         finite = np.all(np.isfinite(force_error), axis=1)
+        if moment_error is not None:
+            width = moment_error.shape[1]
+            moment_error = moment_error[finite] if finite.any() else np.zeros((1, width))
         force_error = force_error[finite] if finite.any() else np.zeros((1, force_error.shape[1]))
         last_error = self._force_error_last[b]
         previous = force_error[:1] if last_error is None else last_error
@@ -380,6 +407,7 @@ class CarryBatch:
             margins=np.stack([r.margins for r in records]),
             fell=last.fell,
             actions=clipped,
+            moment_error=moment_error,
         )
 
     def _end_of_step(self, q: int, b: int, last, force_error: np.ndarray, out: BatchStep) -> None:
@@ -389,15 +417,15 @@ class CarryBatch:
         cfg = self.config
         core = self.cores[b]
         self.cycles[b] += 1
-        reason = termination_reason(last, cfg.max_internal_force)
+        reason = episode_end(last, cfg)
         if not np.all(np.isfinite(out.rewards[q])):
             if reason is None:
                 reason = "unstable: non-finite reward"
-            for term in TERMS:
+            for term in self.terms:
                 out.terms[term][q] = np.nan_to_num(
                     out.terms[term][q], nan=0.0, posinf=0.0, neginf=0.0
                 )
-            out.rewards[q] = sum(out.terms[term][q] for term in TERMS)
+            out.rewards[q] = sum(out.terms[term][q] for term in self.terms)
         terminated = reason is not None
         out.terminated[q] = terminated
         out.truncated[q] = not terminated and self.cycles[b] >= cfg.max_cycles
@@ -408,13 +436,28 @@ class CarryBatch:
 
     # ------------------------------------------------------------------ state of a team
     def state(self, b: int) -> np.ndarray:
-        """Team ``b``'s state for centralised critics (:mod:`coop_envs.envs.state`)."""
-        return team_state(self.cores[b], self._previous[b])
+        """Team ``b``'s state for centralised critics (:mod:`coop_envs.envs.state`): float32
+        in ``carry_v1``, float64 with the batch's own memory (:class:`StateExtras`) in
+        ``carry_v2``."""
+        if self.config.version == 1:
+            return team_state(self.cores[b], self._previous[b])
+        last = self._force_error_last[b]
+        extras = StateExtras(
+            self._footstep_sum[b],
+            self._footstep_count[b],
+            None if last is None else last[0],
+            self._last_action[b],
+        )
+        return team_state(self.cores[b], self._previous[b], extras)
 
     @property
     def state_size(self) -> int:
         core = self.cores[0]
-        return state_size(self.n, core.nq, core.nv)
+        return state_size(self.n, core.nq, core.nv, self.config.version)
+
+    def _observed_actions(self, b: int) -> np.ndarray | None:
+        """Team ``b``'s previous clipped actions as ``carry_v2`` observes them (None in v1)."""
+        return self._last_action[b] if self.config.version >= 2 else None
 
     def snapshot(self, b: int) -> TeamSnapshot:
         """Team ``b`` between two decision steps, copied: :meth:`restore` continues from it."""
@@ -427,6 +470,7 @@ class CarryBatch:
             self._roles[b].copy(),
             self._footstep_sum[b].copy(),
             self._footstep_count[b].copy(),
+            self._last_action[b].copy(),
         )
 
     def restore(self, b: int, snapshot: TeamSnapshot) -> np.ndarray:
@@ -444,7 +488,9 @@ class CarryBatch:
         self._roles[b] = snapshot.roles
         self._footstep_sum[b] = snapshot.footstep_sum
         self._footstep_count[b] = snapshot.footstep_count
-        return observe(self.cores[b], self._roles[b])
+        last_action = snapshot.last_action
+        self._last_action[b] = 0.0 if last_action is None else last_action
+        return observe(self.cores[b], self._roles[b], self._observed_actions(b))
 
     def close(self) -> None:
         """Stop the physics threads (the batch cannot step afterwards)."""

@@ -21,6 +21,8 @@ __all__ = [
     "HOLD_MODES",
     "OUT_OF_RANGE",
     "RENDER_MODES",
+    "V2_ONLY",
+    "VERSIONS",
     "EnvConfig",
     "EnvConfigError",
 ]
@@ -29,6 +31,16 @@ ACTION_SIZE = 22  # per agent: 2 hands × 6D + (Δx, Δy, Δψ) + a 6D internal 
 HOLD_MODES = ("hold", "interpolate")
 OUT_OF_RANGE = ("clip", "error")
 RENDER_MODES = ("human", "rgb_array")
+VERSIONS = (1, 2)
+"""The environment versions: 1 is ``carry_v1``, 2 is ``carry_v2`` (module :mod:`coop_envs.carry_v2`
+says what changed)."""
+V2_ONLY = (
+    "internal_moment_weight",
+    "internal_moment_deadband",
+    "internal_moment_scale",
+    "max_internal_moment",
+)
+"""The fields only ``version=2`` reads; under version 1 they must keep their defaults."""
 
 
 class EnvConfigError(ValueError):
@@ -68,6 +80,12 @@ def _range(value, name: str, low: float = -math.inf) -> tuple[float, float]:
 @dataclass(frozen=True)
 class EnvConfig:
     """The carrying task, its timing, action scaling, reward, termination and randomisation.
+
+    Version:
+        version: 1 (``carry_v1``, the default) or 2 (``carry_v2``): which observation,
+            reward terms, termination checks and state the environment builds
+            (:mod:`coop_envs.carry_v2` lists the differences). The physics and the controller
+            are the same in both; a zero action is the analytic controller in both.
 
     Task and physics:
         n_robots: 2 (facing each other) or 4 (two such pairs side by side).
@@ -131,6 +149,12 @@ class EnvConfig:
             2 weighs the highest spikes most and so ranks policies much as the episode's peak
             does (docs/experiments/carry-v1-round-6.md);
         internal_rate_scale: rate of the internal-force error that costs 1 [N/s].
+        internal_moment_weight, internal_moment_deadband [N·m], internal_moment_scale [N·m]
+            (version 2 only): the ``internal_moment`` term, the spike term's shape on the
+            internal-moment error ‖m^I − m^I,des‖ (same power). The defaults (10 N·m, 10 N·m)
+            sit at the analytic controller's per-label peaks of 5–11 N·m (two humanoids) and
+            below the 39 N·m of F_(AB)(CD) (four), 20 s carries of
+            ``tests/golden/compare``.
         zmp_margin_cap: margin beyond which there is no more reward [m]. The carry walks at
             minimum margins of 40–60 mm, so with the default 0.03 the term is the same at
             every step of a normal carry and only a near-fall moves it; 0.07 (about the
@@ -143,6 +167,8 @@ class EnvConfig:
         max_internal_force: the grasp is overloaded when any internal force ‖f^I‖ exceeds it [N]
             (10 kN by default: two orders of magnitude above the 40–100 N internal-force peaks of
             the analytic controller, so that only a grasp being torn ends an episode).
+        max_internal_moment (version 2 only): likewise for any internal moment ‖m^I‖ [N·m]
+            (2000 N·m by default: well over an order of magnitude above the 5–39 N·m peaks).
         fall_height_fraction, fall_tilt_limit: :class:`~coop_envs.metrics.FallCriterion`.
         max_cycles: truncation after this many decision steps (after ``settle_time``).
 
@@ -168,6 +194,7 @@ class EnvConfig:
     Rendering: render_mode: None, ``"human"`` or ``"rgb_array"``; render_width, render_height.
     """
 
+    version: int = 1
     n_robots: int = 2
     controller: str = "symmetry"
     robot: str = "hrp2_like"
@@ -205,9 +232,13 @@ class EnvConfig:
     internal_scale: float = 50.0
     internal_spike_power: float = 1.0
     internal_rate_scale: float = 2000.0
+    internal_moment_weight: float = 1.0
+    internal_moment_deadband: float = 10.0
+    internal_moment_scale: float = 10.0
     zmp_margin_cap: float = 0.03
     zmp_negative_slope: float = 10.0
     max_internal_force: float = 10000.0
+    max_internal_moment: float = 2000.0
     fall_height_fraction: float = 0.6
     fall_tilt_limit: float = 0.7
     max_cycles: int = 500
@@ -223,6 +254,7 @@ class EnvConfig:
     scene_config: SceneConfig = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        self._check_version()
         self._check_team()
         self._check_periods()
         self._check_modes()
@@ -231,6 +263,21 @@ class EnvConfig:
         self._check_perturbation_and_path()
         self._check_sensor_faults()
         self._set_scene_config()
+
+    def _check_version(self) -> None:
+        """The version, and the version-2-only fields at their defaults under version 1."""
+        if not (isinstance(self.version, int) and not isinstance(self.version, bool)) or (
+            self.version not in VERSIONS
+        ):
+            raise EnvConfigError(f"version must be one of {list(VERSIONS)}, got {self.version!r}")
+        if self.version == 1:
+            defaults = {f.name: f.default for f in fields(self)}
+            changed = [name for name in V2_ONLY if getattr(self, name) != defaults[name]]
+            if changed:
+                raise EnvConfigError(
+                    f"{changed} are read only by version 2 (carry_v2, the internal-moment "
+                    "term and limit); pass version=2 or leave them at their defaults"
+                )
 
     def _check_team(self) -> None:
         """The controller, the team's size and the object's mass."""
@@ -318,6 +365,8 @@ class EnvConfig:
             "fall_weight",
             "effort_weight",
             "internal_deadband",
+            "internal_moment_weight",
+            "internal_moment_deadband",
             "zmp_negative_slope",
             "push_force",
             "push_duration",
@@ -332,8 +381,10 @@ class EnvConfig:
             "tracking_scale",
             "internal_scale",
             "internal_rate_scale",
+            "internal_moment_scale",
             "zmp_margin_cap",
             "max_internal_force",
+            "max_internal_moment",
         )
         for name in positive:
             value = getattr(self, name)

@@ -237,6 +237,11 @@ class CarryCore:
             [model.site(f"object_grasp_{i}_{side}").id for i in range(self.n) for side in C.SIDES]
         )  # (p,) in grasp-offset order
         self._grasp_site_pos0 = model.site_pos[self._grasp_site_ids].copy()
+        # the grasp plan: where each robot's hands are to hold the object (its object-side
+        # grasp points in {O}, before any drawn offset) and its heading relative to the object
+        # (the scene lays the object's axes along {W}'s) [m], [rad]
+        self.grasp_points_planned = self._grasp_site_pos0.reshape(self.n, 2, 3).copy()
+        self.headings_planned = self._scene.base_poses[:, 3].copy()
         self.data = None
         base = config.carry_config if config.carry_config is not None else CarryConfig()
         # every law that integrates over a period runs at the environment's control period

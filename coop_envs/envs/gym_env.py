@@ -1,5 +1,6 @@
 """The single-agent centralised Gymnasium view of ``carry_v1`` (ids ``coop_envs/CoopCarry-v1``
-and ``coop_envs/CoopCarry4-v1``), for single-agent libraries."""
+and ``coop_envs/CoopCarry4-v1``) and ``carry_v2`` (``coop_envs/CoopCarry-v2``,
+``coop_envs/CoopCarry4-v2``: ``version=2``), for single-agent libraries."""
 
 from __future__ import annotations
 
@@ -11,13 +12,12 @@ from gymnasium import spaces
 
 from coop_envs.envs.config import ACTION_SIZE
 from coop_envs.envs.parallel_env import CarryParallelEnv
-from coop_envs.envs.rewards import TERMS
 
 __all__ = ["CoopCarryEnv"]
 
 
 class CoopCarryEnv(gym.Env):
-    """All humanoids of ``carry_v1`` driven by one agent.
+    """All humanoids of ``carry_v1`` (or ``carry_v2``, ``version=2``) driven by one agent.
 
     ## Description
     The environment of :class:`~coop_envs.envs.parallel_env.CarryParallelEnv` (its docstring
@@ -44,7 +44,10 @@ class CoopCarryEnv(gym.Env):
     As ``carry_v1.parallel_env`` (``gymnasium.make(id, **kwargs)`` forwards them).
 
     ## Version history
-    * v0: initial version.
+    * v2 (``CoopCarry-v2``, ``CoopCarry4-v2``): ``carry_v2``'s observation, reward and
+      termination (:mod:`coop_envs.carry_v2`).
+    * v1: ``carry_v1``.
+    * v0: initial version (removed).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
@@ -99,7 +102,7 @@ class CoopCarryEnv(gym.Env):
         reward = float(np.mean([rewards[a] for a in self.agents]))
         info = {
             f"reward_{k}": float(np.mean([infos[a][f"reward_{k}"] for a in self.agents]))
-            for k in TERMS
+            for k in self.parallel.batch.terms
         }
         info["termination_reason"] = infos[self.agents[0]]["termination_reason"]
         info["time"] = infos[self.agents[0]]["time"]

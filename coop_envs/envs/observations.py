@@ -1,4 +1,4 @@
-"""Per-agent observations of ``carry_v1``: layout, bounds and assembly.
+"""Per-agent observations of ``carry_v1`` and ``carry_v2``: layout, bounds and assembly.
 
 Each agent (humanoid ``i``) observes a flat float32 vector whose slices are named in
 :func:`observation_structure`. It is the analytic controller's own view: sensors (encoders,
@@ -56,6 +56,35 @@ name                        size       meaning                                  
                                        axes
 ==========================  =========  ===============================================  ========
 
+**carry_v2** (``EnvConfig.version == 2``) changes four things, for a robot's honest view:
+
+==========================  =========  ===============================================  ========
+``gravity``                 3          replaces ``imu_quat``: the unit direction of     –
+                                       gravity in the IMU frame, R_IMUᵀ (0, 0, −1),
+                                       from the IMU's orientation estimate (through
+                                       the sensor faults when they are on); no yaw
+``internal_error``          6(p−1)     F^I − F^I,des against the *task's* setpoint      N, N·m
+                                       (what the reward pays for), not the setpoint
+                                       the agents' residual shifted; still F^I as the
+                                       controller measures it (its FK poses, (6.38),
+                                       (6.65))
+``role``                    4          from the grasp plan (the scene's planned grasp   m, –
+                                       points on the object and headings), not from
+                                       the simulator's poses at the reset
+``previous_action``         22         the agent's previous action, clipped to          –
+                                       [−1, 1] (0 after a reset), appended last
+==========================  =========  ===============================================  ========
+
+and right after a reset (``settle_time=0``) every entry comes from the sensors and the
+controller's own state: the planned soles (the controller's ``initial_feet``), the hands
+where the controller's grasp plan has them (its first forward-kinematics estimate is
+calibrated to them, :meth:`~coop_envs.controllers.carry.CarryController.hands_from_kinematics`)
+and the CoM from the encoders and the IMU anchored on the planned soles, as the controller's
+first period computes it; ``carry_v1`` reads the simulator's soles, hands and subtree CoM
+there. Legged-RL environments (MuJoCo Playground's G1 joystick, Isaac Lab's velocity tasks)
+observe the projected gravity and the gyro for the same reason: no IMU gives world yaw
+without drift, and the task needs none (the ego frame is the planned stance sole's).
+
 Times to events are capped at :data:`TIME_CAP` (also when no such event is planned). Bounds
 are finite where the quantity is physically bounded (unit quaternion, flags, one-hots,
 fractions, the capped times, joint angles within ±2π, rotation errors and yaws within ±π) and
@@ -64,6 +93,7 @@ infinite elsewhere.
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 import re
@@ -72,6 +102,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from coop_envs.controllers.estimation import KinematicsRequest, anchored, measure_kinematics
+from coop_envs.envs.config import ACTION_SIZE
 from coop_envs.metrics import zmp_margins
 from coop_envs.robot import constants as C
 from coop_envs.spatial import so3_log
@@ -85,6 +117,7 @@ __all__ = [
     "agent_roles",
     "ego_soles",
     "footstep_features",
+    "gravity_in_imu",
     "label_order",
     "observation_bounds",
     "observation_size",
@@ -92,6 +125,7 @@ __all__ = [
     "observe",
     "observe_teams",
     "own_labels",
+    "planned_roles",
     "team_view",
     "timing_features",
 ]
@@ -131,9 +165,21 @@ _FIXED = (
 )
 
 
-def observation_structure(n_robots: int) -> dict[str, slice]:
-    """Name → slice of one agent's observation vector (the table in the module docstring)."""
-    layout = [*_FIXED, ("internal_error", 6 * (2 * n_robots - 1)), ("nominal_hands", 6)]
+def _check_version(version) -> int:
+    if version not in (1, 2) or isinstance(version, bool):
+        raise ValueError(f"version must be 1 (carry_v1) or 2 (carry_v2), got {version!r}")
+    return int(version)
+
+
+def observation_structure(n_robots: int, version: int = 1) -> dict[str, slice]:
+    """Name → slice of one agent's observation vector of ``carry_v{version}`` (the tables in
+    the module docstring)."""
+    fixed = _FIXED
+    if _check_version(version) == 2:
+        fixed = (("gravity", 3), *_FIXED[1:])
+    layout = [*fixed, ("internal_error", 6 * (2 * n_robots - 1)), ("nominal_hands", 6)]
+    if version == 2:
+        layout.append(("previous_action", ACTION_SIZE))
     structure, start = {}, 0
     for name, size in layout:
         structure[name] = slice(start, start + size)
@@ -141,15 +187,15 @@ def observation_structure(n_robots: int) -> dict[str, slice]:
     return structure
 
 
-def observation_size(n_robots: int) -> int:
+def observation_size(n_robots: int, version: int = 1) -> int:
     """Length of one agent's observation."""
-    return max(s.stop for s in observation_structure(n_robots).values())
+    return max(s.stop for s in observation_structure(n_robots, version).values())
 
 
-def observation_bounds(n_robots: int) -> tuple[np.ndarray, np.ndarray]:
+def observation_bounds(n_robots: int, version: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) float32 bounds of one agent's observation."""
-    structure = observation_structure(n_robots)
-    size = observation_size(n_robots)
+    structure = observation_structure(n_robots, version)
+    size = observation_size(n_robots, version)
     low = np.full(size, -np.inf, dtype=np.float32)
     high = np.full(size, np.inf, dtype=np.float32)
 
@@ -158,7 +204,11 @@ def observation_bounds(n_robots: int) -> tuple[np.ndarray, np.ndarray]:
         index = np.arange(s.start, s.stop)[rows]
         low[index], high[index] = lo, hi
 
-    bound("imu_quat", -1.0, 1.0)
+    if version == 1:
+        bound("imu_quat", -1.0, 1.0)
+    else:
+        bound("gravity", -1.0, 1.0)
+        bound("previous_action", -1.0, 1.0)
     for name in ("zmp_valid", "feet_contact", "gait_phase", "phase_fraction"):
         bound(name, 0.0, 1.0)
     for name in ("segment_remaining", "lift_off", "touch_down"):
@@ -223,6 +273,28 @@ def agent_roles(core) -> np.ndarray:
     return np.column_stack([middle[:, :2], np.cos(heading), np.sin(heading)])
 
 
+def planned_roles(core) -> np.ndarray:
+    """(n, 4) each agent's ``role`` in ``carry_v2``, from the grasp plan of a reset
+    :class:`CarryCore` (no simulator pose): the mid-point of its planned grasp points on the
+    object, in {O} (x, y) [m], and cos, sin of its planned heading relative to the object
+    (the scene places the object's axes along {W}'s)."""
+    middle = core.grasp_points_planned.mean(axis=1)  # (n, 3) in {O}
+    heading = core.headings_planned
+    return np.column_stack([middle[:, :2], np.cos(heading), np.sin(heading)])
+
+
+def gravity_in_imu(quaternions: np.ndarray) -> np.ndarray:
+    """(R, 3) the unit direction of gravity in the IMU frame, R_IMUᵀ (0, 0, −1), from the
+    IMU orientations ``quaternions`` (R, 4) w-x-y-z in {W} (normalised here): minus the third
+    row of the rotation matrix. Yaw does not enter it."""
+    q = np.asarray(quaternions, dtype=float)
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    return -np.column_stack(
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)]
+    )
+
+
 class EgoFrames(NamedTuple):
     """The planned stance soles' frames ``[x, y, ψ]`` of R robots (module docstring)."""
 
@@ -279,20 +351,26 @@ def footstep_features(step) -> np.ndarray:
 
 def ego_soles(core) -> np.ndarray:
     """(n, 3) each robot's ego frame ``[x, y, ψ]`` in {W}: its planned stance sole (module
-    docstring), the right sole as the simulator has it before the controller's first step."""
+    docstring); before the controller's first step the right sole as the simulator has it
+    (``carry_v1``) or as the controller's plan has it (``carry_v2``)."""
     record = core.record
     if record is None or record.unstable is not None:
         if record is None:
+            if core.config.version >= 2:
+                return np.stack([w.initial_feet[0] for w in core.team.walkers])
             return core.sole_poses()[:, 0].copy()
         return np.zeros((core.n, 3))
     return np.stack([w.feet_planned[int(w.stance_foot)] for w in record.diagnostics.walking])
 
 
-def observe(core, roles: np.ndarray) -> np.ndarray:
+def observe(core, roles: np.ndarray, previous_actions: np.ndarray | None = None) -> np.ndarray:
     """(n, size) float32 observations of every agent from a reset or stepped :class:`CarryCore`
-    (``roles``: :func:`agent_roles` of its reset); with ``core`` a sequence of k cores of one
-    configuration and ``roles`` (k, n, 4): their (k, n, size) observations, every robot of
-    every team in one array pass (:func:`observe_teams`).
+    (``roles``: :func:`agent_roles` of its reset, :func:`planned_roles` in ``carry_v2``); with
+    ``core`` a sequence of k cores of one configuration and ``roles`` (k, n, 4): their
+    (k, n, size) observations, every robot of every team in one array pass
+    (:func:`observe_teams`). ``previous_actions`` (n, 22), or (k, n, 22) with k cores: the
+    agents' previous clipped actions, which ``carry_v2`` observes (None: zeros); ``carry_v1``
+    takes none.
 
     Right after a reset (no controller step yet) the controller-derived entries are the
     initial ones: double support, stance on the right sole, nothing planned, no ZMP measured,
@@ -302,8 +380,10 @@ def observe(core, roles: np.ndarray) -> np.ndarray:
     which ends the episode) are 0.
     """
     if isinstance(core, Sequence):
-        return observe_teams(core, roles)
-    return observe_teams([core], np.asarray(roles)[None])[0]
+        return observe_teams(core, roles, previous_actions)
+    if previous_actions is not None:
+        previous_actions = np.asarray(previous_actions)[None]
+    return observe_teams([core], np.asarray(roles)[None], previous_actions)[0]
 
 
 class TeamView(NamedTuple):
@@ -323,31 +403,43 @@ class TeamView(NamedTuple):
     zmp_ahead: np.ndarray  # (n, len(PREVIEW_TIMES), 2) [m]
     position_error: np.ndarray  # (3,) object position estimate − r_O^des [m]
     rotation_error: np.ndarray  # (3,) log(R_O,desᵀ R_O) in {W} [rad]
-    internal_error: np.ndarray  # (6(p−1),) F^I − F^I,des as the controller measures it
+    internal_error: np.ndarray  # (6(p−1),) F^I − F^I,des as the controller measures it (v2:
+    # against the task's F^I,des)
     nominal_hands: np.ndarray  # (n, 2, 3) analytic hand reference − measured [m]
 
 
 def team_view(core) -> TeamView:
     """The :class:`TeamView` of a reset or stepped, stable :class:`CarryCore` (:func:`observe`
-    says what a reset core shows)."""
+    says what a reset core shows; the module docstring what ``carry_v2`` changes)."""
     n = core.n
     team = core.team
     t = core.time
     record = core.record
+    honest = core.config.version >= 2
     ahead = _preview_samples(core.config.control_period)
     if record is None:
         diagnostics = None
-        soles0 = core.sole_poses()
-        hand_positions = core.data.site_xpos[core.grasp_sites].reshape(-1, 3)
-        hand_rotations = core.data.site_xmat[core.grasp_sites].reshape(-1, 3, 3)
-        hands_reference = hand_positions
         internal_error = np.zeros(core.n_internal)
+        if honest:
+            soles0 = np.stack([w.initial_feet for w in team.walkers])
+            hand_positions, hand_rotations = team.hand_positions0, team.hand_rotations0
+            hands_reference = team.law.hand_references[0]
+            coms0 = _initial_coms(core)
+        else:
+            soles0 = core.sole_poses()
+            hand_positions = core.data.site_xpos[core.grasp_sites].reshape(-1, 3)
+            hand_rotations = core.data.site_xmat[core.grasp_sites].reshape(-1, 3, 3)
+            hands_reference = hand_positions
+            coms0 = core.com
     else:
         diagnostics = record.diagnostics
         hand_positions = diagnostics.hand_positions_measured
         hand_rotations = diagnostics.hand_rotations_measured
         hands_reference = diagnostics.hand_positions_reference
-        internal_error = diagnostics.internal_error
+        if honest:  # against the task's setpoint, not the one the residual shifted
+            internal_error = diagnostics.wrench_internal - core.internal_desired
+        else:
+            internal_error = diagnostics.internal_error
     object_position, object_rotation = team.law.object_pose(hand_positions, hand_rotations)
     rotation_reference = team.object_rotation_reference(t)
     rows = []
@@ -355,7 +447,7 @@ def team_view(core) -> TeamView:
         if diagnostics is None:
             feet, stance, phase = soles0[i], Foot.RIGHT, SupportPhase.DOUBLE
             in_contact = np.ones(2, dtype=bool)
-            com, com_velocity, zmp = core.com[i], np.zeros(3), _NO_ZMP
+            com, com_velocity, zmp = coms0[i], np.zeros(3), _NO_ZMP
         else:
             walking = diagnostics.walking[i]
             feet, stance, phase = walking.feet_planned, walking.stance_foot, walking.phase
@@ -397,6 +489,35 @@ def team_view(core) -> TeamView:
     )
 
 
+def _initial_coms(core) -> np.ndarray:
+    """(n, 3) each robot's CoM before the controller's first period, as that period computes
+    it (:meth:`~coop_envs.controllers.walking.WalkingController._start`): the forward
+    kinematics of the encoders and the IMU (the controller's view of the sensors,
+    ``core.reading``), anchored half on each planned sole. It runs on copies of the
+    estimators, so the controller's own state is untouched."""
+    estimators = []
+    for walker in core.team.walkers:
+        estimator = copy.copy(walker.estimator)
+        estimator.data = estimator.model.createData()
+        estimators.append(estimator)
+    reading = core.reading
+    answers = measure_kinematics(
+        [
+            KinematicsRequest(
+                e,
+                reading.joint_pos[i],
+                reading.joint_vel[i],
+                reading.imu_quat[i],
+                reading.imu_gyro[i],
+            )
+            for i, e in enumerate(estimators)
+        ]
+    )
+    kinematics = answers[0].batch
+    feet = np.stack([w.initial_feet for w in core.team.walkers])
+    return anchored(kinematics, np.full((core.n, 2), 0.5), feet).com
+
+
 _NO_ZMP = np.full(2, np.nan)
 _NO_FOOTSTEP = np.full(4, np.nan)
 
@@ -408,25 +529,37 @@ def _preview_samples(period: float) -> tuple[int, ...]:
 
 
 @functools.lru_cache(maxsize=16)
-def _layout(n_robots: int) -> tuple[dict[str, slice], int]:
-    return observation_structure(n_robots), observation_size(n_robots)
+def _layout(n_robots: int, version: int = 1) -> tuple[dict[str, slice], int]:
+    return observation_structure(n_robots, version), observation_size(n_robots, version)
 
 
-def observe_teams(cores, roles) -> np.ndarray:
-    """(k, n, size) float32 observations of k cores of one configuration (``roles`` (k, n, 4)),
-    as :func:`observe` of each, bit for bit: each team's :func:`team_view` (its controller's
-    and plan's values, a Python pass per robot), then the ego frames of all R = k·n robots,
-    every vector turned by one product per robot, the ZMP margins to the planned soles
-    (:func:`~coop_envs.metrics.zmp_margins`) and the columns written for all rows at once."""
+def observe_teams(cores, roles, previous_actions=None) -> np.ndarray:
+    """(k, n, size) float32 observations of k cores of one configuration (``roles`` (k, n, 4),
+    ``previous_actions`` (k, n, 22) or None, :func:`observe`), as :func:`observe` of each, bit
+    for bit: each team's :func:`team_view` (its controller's and plan's values, a Python pass
+    per robot), then the ego frames of all R = k·n robots, every vector turned by one product
+    per robot, the ZMP margins to the planned soles (:func:`~coop_envs.metrics.zmp_margins`)
+    and the columns written for all rows at once."""
     cores = list(cores)
     k, n = len(cores), cores[0].n
-    structure, size = _layout(n)
+    version = cores[0].config.version
+    structure, size = _layout(n, version)
     out = np.zeros((k, n, size))
     live = [q for q, core in enumerate(cores) if core.record is None or not core.record.unstable]
     if live:
         teams = [cores[q] for q in live]
         views = [team_view(core) for core in teams]
         out[live] = _observation_rows(teams, views, np.asarray(roles)[live], structure, size)
+    if version >= 2 and previous_actions is not None:
+        previous = np.asarray(previous_actions, dtype=float)
+        if previous.shape != (k, n, ACTION_SIZE):
+            raise ValueError(
+                f"previous_actions must have shape {(k, n, ACTION_SIZE)} (teams, robots, "
+                f"action), got {previous.shape}"
+            )
+        out[:, :, structure["previous_action"]] = previous
+    elif version == 1 and previous_actions is not None:
+        raise ValueError("carry_v1 does not observe the previous action: pass None")
     return np.nan_to_num(out, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
 
 
@@ -451,7 +584,11 @@ def _observation_rows(teams, views, roles, structure, size) -> np.ndarray:
         out[where, structure[name]] = values
 
     reading = [core.reading for core in teams]
-    for name in ("imu_quat", "imu_gyro", "joint_pos", "joint_vel"):
+    imu = ("imu_quat", "imu_gyro", "joint_pos", "joint_vel")
+    if "gravity" in structure:  # carry_v2: no world yaw from the IMU
+        put("gravity", gravity_in_imu(np.concatenate([r.imu_quat for r in reading])))
+        imu = imu[1:]
+    for name in imu:
         put(name, np.concatenate([getattr(r, name) for r in reading]))
     put("hand_wrench", np.stack([r.hand_wrench for r in reading]).reshape(R, 12))
     feet = _stack(views, "feet")  # (R, 2, 3)

@@ -26,7 +26,8 @@ __all__ = ["ACTION_STRUCTURE", "CarryParallelEnv", "InvalidActionError"]
 
 class CarryParallelEnv(ParallelEnv):
     """Humanoids carrying one box together; each humanoid is an agent that adds a bounded
-    residual to the analytic symmetry-type team controller (``carry_v1``).
+    residual to the analytic symmetry-type team controller (``carry_v1``; with
+    ``version=2``, ``carry_v2``, :mod:`coop_envs.carry_v2`).
 
     ## Description
     Two (or four) HRP-2-class humanoids hold a box with firm grasps (welded hands) and carry it
@@ -83,12 +84,18 @@ class CarryParallelEnv(ParallelEnv):
     lift-off and touch-down, the next footstep), the pattern's planned CoM and ZMP up to
     0.4 s ahead, the agent's role (its place at the object), the object's pose error as the
     hands see it, the team's internal-wrench error with the agent's own labels first, and the
-    analytic hand references.
+    analytic hand references. ``carry_v2`` observes gravity in the IMU frame instead of the
+    IMU's world quaternion, the internal-wrench error against the task's setpoint, the role
+    from the grasp plan and the agent's previous action, and its first observation too comes
+    from the sensors and the controller's estimates only.
 
     ## State
     :meth:`state` (``state_space``) is the team's state for centralised critics
     (:mod:`coop_envs.envs.state`): the physics, the hidden draws, the ground truth the
-    observations leave out, and the analytic controller's internal state.
+    observations leave out, and the analytic controller's internal state; float32 in
+    ``carry_v1``, float64 and with the push's schedule, the batch's footstep accumulators,
+    the rate term's memory and the plan past the next footstep in ``carry_v2``. It is not a
+    Markov state (:mod:`coop_envs.envs.state` says what it lacks):
     :meth:`snapshot` and :meth:`restore` copy the episode exactly: a restored environment,
     this one or a fresh one with the same arguments, takes the same next step bit for bit.
 
@@ -96,6 +103,8 @@ class CarryParallelEnv(ParallelEnv):
     Per agent, over the decision step (:mod:`coop_envs.envs.rewards` for the formulas)::
 
         reward = tracking + internal_spike + internal_rate + zmp_margin + fall + effort
+
+    (``carry_v2`` adds ``internal_moment``, the spike term on ‖m^I − m^I,des‖)
 
     each weighted (``*_weight``) and, where it has an individual version, mixed with the team
     value by ``team_ratio``; every term is in ``infos[agent]["reward_<term>"]``.
@@ -112,7 +121,8 @@ class CarryParallelEnv(ParallelEnv):
     ## Episode end
     Termination (all agents together, :mod:`coop_envs.envs.termination`, the reason in
     ``infos[agent]["termination_reason"]``): a robot falls, the grasp is overloaded (internal
-    force beyond ``max_internal_force``) or the physics goes unstable (NaN/inf, MuJoCo
+    force beyond ``max_internal_force``; in ``carry_v2`` also an internal moment beyond
+    ``max_internal_moment``) or the physics goes unstable (NaN/inf, MuJoCo
     warnings). Truncation after ``max_cycles`` decision steps.
 
     ## Arguments
@@ -130,6 +140,11 @@ class CarryParallelEnv(ParallelEnv):
     :meth:`reset` on the copy before stepping it.
 
     ## Version history
+    * v2: a robot's honest view (gravity direction and gyro instead of the world
+      quaternion, the internal-wrench error against the task's setpoint, the previous
+      action, roles from the grasp plan, no simulator value in the first observation), the
+      internal-moment reward term and termination, a float64 ``state()`` completed where
+      cheap.
     * v1: the controller's view as the observation (sensor-only, ego frame, gait timing, plan
       preview, role, own labels first), ``state()`` with the controller's state,
       ``snapshot``/``restore``, the episode starting after ``settle_time``.
@@ -153,13 +168,16 @@ class CarryParallelEnv(ParallelEnv):
         self.possible_agents = [f"humanoid_{i}" for i in range(n)]
         self.agents: list[str] = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
-        self.observation_structure = observation_structure(n)
-        low, high = observation_bounds(n)
+        if cfg.version != 1:
+            self.metadata["name"] = f"carry_v{cfg.version}"
+        self.observation_structure = observation_structure(n, cfg.version)
+        low, high = observation_bounds(n, cfg.version)
         self._observation_space = spaces.Box(low, high, dtype=np.float32)
         self._action_space = spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
         self.observation_spaces = {a: self._observation_space for a in self.possible_agents}
         self.action_spaces = {a: self._action_space for a in self.possible_agents}
-        self.state_space = spaces.Box(-np.inf, np.inf, (self.batch.state_size,), dtype=np.float32)
+        state_dtype = np.float32 if cfg.version == 1 else np.float64
+        self.state_space = spaces.Box(-np.inf, np.inf, (self.batch.state_size,), dtype=state_dtype)
         self.action_scale = self.batch.action_scale  # (22,) physical units per unit action
         self._renderer = Renderer(cfg) if cfg.render_mode is not None else None
 

@@ -17,12 +17,18 @@ term                   unscaled value                                           
 =====================  ==============================================================  ==========
 ``tracking``           exp(−(e_r / tracking_scale)²)                                   (team only)
 ``internal_spike``     −(max_k max(0, e_f,k − deadband) / internal_scale)^p            worst pair
+``internal_moment``    −(max_k max(0, e_m,k − m_deadband) / m_scale)^p, ``carry_v2``     worst pair
+                       only (e_m the internal-moment error ‖m^I − m^I,des‖)
 ``internal_rate``      −max_k |e_f,k − e_f,k−1| / (T_c · internal_rate_scale)          worst pair
 ``zmp_margin``         min(m, cap)/cap for m ≥ 0, −slope·min(−m, cap)/cap below         mean
                        (m = min_k m_k: the penalty saturates at −slope)
 ``fall``               −1 if the robot fell, else 0                                    −1 if any
 ``effort``             −mean(a_i²) (a_i the clipped action in [−1, 1]^22)              (individual)
 =====================  ==============================================================  ==========
+
+(m_deadband, m_scale: ``internal_moment_deadband``, ``internal_moment_scale``.) The moment
+term exists because three of each agent's actions set m^I,des: without it ``carry_v1`` pays
+for what they do to the forces only. :func:`terms_of` gives a version's terms.
 
 Every weighted term is reported as ``infos[agent]["reward_<term>"]``; they sum to the reward.
 A robot without a valid ZMP in the whole step (both feet unloaded) gets ``zmp_margin`` 0.
@@ -35,9 +41,25 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["TERMS", "RewardInput", "reward_terms", "team_reward_terms"]
+__all__ = ["TERMS", "TERMS_V2", "RewardInput", "reward_terms", "team_reward_terms", "terms_of"]
 
 TERMS = ("tracking", "internal_spike", "internal_rate", "zmp_margin", "fall", "effort")
+"""The terms of ``carry_v1``."""
+TERMS_V2 = (
+    "tracking",
+    "internal_spike",
+    "internal_moment",
+    "internal_rate",
+    "zmp_margin",
+    "fall",
+    "effort",
+)
+"""The terms of ``carry_v2``: ``carry_v1``'s and the internal-moment term."""
+
+
+def terms_of(config) -> tuple[str, ...]:
+    """The reward terms of ``config``'s version (:class:`~coop_envs.envs.config.EnvConfig`)."""
+    return TERMS if config.version == 1 else TERMS_V2
 
 
 class RewardInput(NamedTuple):
@@ -50,6 +72,8 @@ class RewardInput(NamedTuple):
     margins: np.ndarray  # (K, n) ZMP margins [m], NaN without a valid ZMP
     fell: np.ndarray  # (n,) bool
     actions: np.ndarray  # (n, 22) clipped actions
+    moment_error: np.ndarray | None = None  # (K, L) ‖m^I − m^I,des‖ of this step's periods
+    # [N·m]; read by carry_v2 only
 
 
 def tracking(error: float, scale: float) -> float:
@@ -86,7 +110,7 @@ def reward_terms(x: RewardInput, config, own_labels: np.ndarray) -> dict[str, np
     b is team b's terms alone, bit for bit (:func:`team_reward_terms`)."""
     if np.ndim(x.fell) == 2:
         return team_reward_terms(x, config, own_labels)
-    teams = RewardInput(*(np.asarray(field)[None] for field in x))
+    teams = RewardInput(*(None if field is None else np.asarray(field)[None] for field in x))
     return {k: v[0] for k, v in team_reward_terms(teams, config, own_labels).items()}
 
 
@@ -110,6 +134,16 @@ def team_reward_terms(x: RewardInput, config, own_labels: np.ndarray) -> dict[st
         np.isfinite(worst), zmp_margin(worst, c.zmp_margin_cap, c.zmp_negative_slope), 0.0
     )
     fell = fall(x.fell)
+    moment = None
+    if c.version >= 2:
+        if x.moment_error is None:
+            raise ValueError("carry_v2's reward needs RewardInput.moment_error (K, L) [N·m]")
+        moment = internal_spike(
+            x.moment_error,
+            c.internal_moment_deadband,
+            c.internal_moment_scale,
+            c.internal_spike_power,
+        )  # (k, L)
     scale = c.tracking_scale
     track = [tracking(float(error), scale) for error in np.asarray(x.position_error).tolist()]
     unscaled = {
@@ -120,4 +154,7 @@ def team_reward_terms(x: RewardInput, config, own_labels: np.ndarray) -> dict[st
         "fall": mix(fell, fell.min(axis=1)),
         "effort": effort(x.actions),
     }
+    if moment is not None:
+        unscaled["internal_moment"] = mix(moment[:, own_labels].min(axis=2), moment.min(axis=1))
+        unscaled = {k: unscaled[k] for k in TERMS_V2}
     return {k: getattr(c, f"{k}_weight") * v for k, v in unscaled.items()}

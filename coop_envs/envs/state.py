@@ -1,11 +1,23 @@
-"""The team's state for centralised critics (``state()`` of ``carry_v1``): layout and assembly.
+"""The team's state for centralised critics (``state()`` of ``carry_v1`` and ``carry_v2``):
+layout and assembly.
 
-One float32 vector per team: the physics, the task's hidden draws, the privileged quantities
-the agents' observations leave out (ground truth), and the analytic controller's own state,
-the variables it carries from one control period to the next. Together they determine the
-episode's future; :meth:`~coop_envs.envs.core.CarryCore.snapshot` holds the same content
-exactly (the controller's plan as Python objects) and restores it
-(docs/design.md, "carry_v1").
+One vector per team: the physics, the task's hidden draws, the privileged quantities the
+agents' observations leave out (ground truth), and the analytic controller's own state, the
+variables it carries from one control period to the next.
+
+**What it is not.** It is a critic's input, not a Markov state: the exact copy of everything
+the episode's future depends on is :meth:`~coop_envs.envs.core.CarryCore.snapshot` (and
+:meth:`~coop_envs.envs.batch.CarryBatch.snapshot` for the batch's memory), which restores it
+bit for bit. ``carry_v1``'s vector is float32 (≈ 7 significant digits: qpos to ≈ 0.1 µm at
+1 m), holds only the push acting now, not its schedule, and lacks the batch's footstep
+accumulators, the reward's rate memory and the plan past the next footstep. ``carry_v2``
+adds those (below) and is float64. Neither holds: the footstep planner's and the pattern
+generator's internal buffers beyond the footsteps listed (the ZMP reference over the preview
+window follows from the plan, but is not listed), the plan past :data:`PLAN_STEPS` footsteps
+after the next, the estimators' Pinocchio data and the filter states other than the CoM
+velocity and the F/T low-pass, MuJoCo's solver warm start (``qacc_warmstart``) and contact
+state, the sensor faults' process (biases, drifts, latency buffer, its random generator), or
+the team's random generator. Ground truth and plan of the world {W}; units SI.
 
 Layout (:func:`state_structure`; {W} the world frame; p = 2n hands, L = p − 1 labels):
 
@@ -41,12 +53,29 @@ name                          size         meaning
                                            right then left leg [rad]
 ============================  ===========  ==============================================
 
+``carry_v2`` appends (team, then per robot):
+
+============================  ===========  ==============================================
+``push_schedule``             5            the push's start time and duration [s] and its
+                                           force in {W} [N] (all drawn at the reset)
+``rate_memory``               L + 1        the previous step's last ‖f^I − f^I,des‖ per
+                                           label [N] (the rate term's memory), then 1
+                                           when it exists (0 right after a reset)
+``previous_action``           22n          the last decision's clipped unit actions
+``robot_<i>/footstep_sum``    3            the footstep residuals summed since the robot's
+                                           last plan [m, m, rad]
+``robot_<i>/footstep_count``  1            decisions in that sum
+``robot_<i>/plan``            4·PLAN_STEPS the footsteps planned after the next one (x, y,
+                                           ψ in {W}, ±1 foot; 0: none), committed first
+============================  ===========  ==============================================
+
 Non-finite entries are 0.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -54,7 +83,22 @@ from coop_envs.envs.config import ACTION_SIZE
 from coop_envs.envs.observations import footstep_features, timing_features
 from coop_envs.spatial import so3_log, so3_log_many
 
-__all__ = ["state_size", "state_structure", "team_state"]
+__all__ = ["PLAN_STEPS", "StateExtras", "state_size", "state_structure", "team_state"]
+
+PLAN_STEPS = 4
+"""The footsteps after the next one that ``carry_v2``'s state lists (the planner looks
+``CarryConfig.planner_steps`` ahead; 4 covers ≈ 3 s of walking)."""
+
+
+class StateExtras(NamedTuple):
+    """The batch's per-team memory that ``carry_v2``'s state adds
+    (:class:`~coop_envs.envs.batch.CarryBatch`)."""
+
+    footstep_sum: np.ndarray  # (n, 3) footstep residuals since each robot's last plan
+    footstep_count: np.ndarray  # (n,) decisions in that sum
+    force_error_last: np.ndarray | None  # (L,) the rate term's memory [N], None: none yet
+    last_action: np.ndarray  # (n, 22) clipped unit actions
+
 
 _ROBOT = (
     ("soles", 6),
@@ -70,8 +114,11 @@ _ROBOT = (
 )
 
 
-def state_structure(n_robots: int, nq: int, nv: int) -> dict[str, slice]:
-    """Name → slice of the team's state vector (the table in the module docstring)."""
+def state_structure(n_robots: int, nq: int, nv: int, version: int = 1) -> dict[str, slice]:
+    """Name → slice of the team's state vector of ``carry_v{version}`` (the tables in the
+    module docstring)."""
+    if version not in (1, 2) or isinstance(version, bool):
+        raise ValueError(f"version must be 1 (carry_v1) or 2 (carry_v2), got {version!r}")
     p = 2 * n_robots
     layout = [
         ("qpos", nq),
@@ -89,6 +136,18 @@ def state_structure(n_robots: int, nq: int, nv: int) -> dict[str, slice]:
     ]
     for i in range(n_robots):
         layout += [(f"robot_{i}/{name}", size) for name, size in _ROBOT]
+    if version == 2:
+        layout += [
+            ("push_schedule", 5),
+            ("rate_memory", p),
+            ("previous_action", ACTION_SIZE * n_robots),
+        ]
+        for i in range(n_robots):
+            layout += [
+                (f"robot_{i}/footstep_sum", 3),
+                (f"robot_{i}/footstep_count", 1),
+                (f"robot_{i}/plan", 4 * PLAN_STEPS),
+            ]
     structure, start = {}, 0
     for name, size in layout:
         structure[name] = slice(start, start + size)
@@ -96,16 +155,26 @@ def state_structure(n_robots: int, nq: int, nv: int) -> dict[str, slice]:
     return structure
 
 
-def state_size(n_robots: int, nq: int, nv: int) -> int:
+def state_size(n_robots: int, nq: int, nv: int, version: int = 1) -> int:
     """Length of the team's state vector."""
-    return max(s.stop for s in state_structure(n_robots, nq, nv).values())
+    return max(s.stop for s in state_structure(n_robots, nq, nv, version).values())
 
 
-def team_state(core, previous_residual: np.ndarray) -> np.ndarray:
-    """The (size,) float32 state of a reset or stepped :class:`CarryCore`;
-    ``previous_residual`` (n, 22) is the last decision's residual in physical units."""
+def team_state(
+    core, previous_residual: np.ndarray, extras: StateExtras | None = None
+) -> np.ndarray:
+    """The (size,) state of a reset or stepped :class:`CarryCore`; ``previous_residual``
+    (n, 22) is the last decision's residual in physical units. ``carry_v1`` (``extras``
+    None): float32; ``carry_v2`` (``core.config.version == 2``, ``extras`` required): float64
+    with the entries it appends."""
     n, data = core.n, core.data
-    structure = state_structure(n, core.nq, core.nv)
+    version = core.config.version
+    if (version >= 2) != (extras is not None):
+        raise ValueError(
+            "carry_v2's state needs the batch's StateExtras and carry_v1's takes none; got "
+            f"version {version} with extras {'given' if extras is not None else 'None'}"
+        )
+    structure = state_structure(n, core.nq, core.nv, version)
     out = np.zeros(max(s.stop for s in structure.values()))
 
     def put(name, value):
@@ -167,4 +236,34 @@ def team_state(core, previous_residual: np.ndarray) -> np.ndarray:
         put(key + "preview", [*gait.preview.state.ravel(), *gait.preview.error_sum])
         if timing.next_footstep is not None:
             put(key + "next_footstep", footstep_features(timing.next_footstep))
+    if extras is not None:
+        _put_extras(core, extras, put)
+        return np.nan_to_num(out, nan=0.0, posinf=0.0, neginf=0.0)
     return np.nan_to_num(out, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
+
+
+def _put_extras(core, extras: StateExtras, put) -> None:
+    """``carry_v2``'s entries (module docstring) through ``put(name, value)``."""
+    cfg = core.config
+    put(
+        "push_schedule",
+        [core.perturbation.push_time, cfg.push_duration, *core.push],
+    )
+    if extras.force_error_last is not None:
+        put("rate_memory", [*extras.force_error_last, 1.0])
+    put("previous_action", extras.last_action)
+    for i, walker in enumerate(core.team.walkers):
+        key = f"robot_{i}/"
+        put(key + "footstep_sum", extras.footstep_sum[i])
+        put(key + "footstep_count", extras.footstep_count[i])
+        gait = walker.gait
+        if gait is None:
+            continue
+        steps = [*gait.committed_footsteps, *gait.pending_footsteps]
+        if steps and steps[0] is gait.timing().next_footstep:  # listed as next_footstep
+            steps = steps[1:]
+        steps = steps[:PLAN_STEPS]
+        plan = np.zeros((PLAN_STEPS, 4))
+        for k, step in enumerate(steps):
+            plan[k] = footstep_features(step)
+        put(key + "plan", plan)

@@ -5,7 +5,9 @@ Termination, checked after every control period, in this order:
 * ``"unstable: <why>"``: NaN/inf in qpos/qacc or a MuJoCo bad-qacc/qpos/qvel/ctrl warning
   (:func:`coop_envs.sim.stability.unstable_reason`), a non-finite measurement or reward;
 * ``"fall: humanoid_<i>[, …]"``: a robot met the :class:`~coop_envs.metrics.FallCriterion`;
-* ``"grasp_overload"``: some measured internal force ‖f^I‖ exceeds ``max_internal_force``.
+* ``"grasp_overload"``: some measured internal force ‖f^I‖ exceeds ``max_internal_force``, or
+  (``carry_v2`` only) some measured internal moment ‖m^I‖ exceeds ``max_internal_moment``: the
+  three moment actions set m^I,des, so a torn grasp can come from the moments as well.
 
 Truncation at ``max_cycles`` decision steps is not a termination (its reason is None).
 """
@@ -14,19 +16,33 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["termination_reason"]
+__all__ = ["episode_end", "termination_reason"]
 
 
-def termination_reason(record, max_internal_force: float) -> str | None:
+def termination_reason(
+    record, max_internal_force: float, max_internal_moment: float | None = None
+) -> str | None:
     """The reason the episode ends after this :class:`~coop_envs.envs.core.PeriodRecord`, or
-    None."""
+    None. ``max_internal_moment`` None: the moments are not checked (``carry_v1``)."""
     if record.unstable is not None:
         return f"unstable: {record.unstable}"
     if not (np.all(np.isfinite(record.internal)) and np.all(np.isfinite(record.soles))):
         return "unstable: non-finite measurement"
     if record.fell.any():
         return "fall: " + ", ".join(f"humanoid_{i}" for i in np.flatnonzero(record.fell))
-    force = np.linalg.norm(record.internal.reshape(-1, 6)[:, :3], axis=1)
+    wrenches = record.internal.reshape(-1, 6)
+    force = np.linalg.norm(wrenches[:, :3], axis=1)
     if np.any(force > max_internal_force):
         return "grasp_overload"
+    if max_internal_moment is not None:
+        moment = np.linalg.norm(wrenches[:, 3:], axis=1)
+        if np.any(moment > max_internal_moment):
+            return "grasp_overload"
     return None
+
+
+def episode_end(record, config) -> str | None:
+    """:func:`termination_reason` with the limits of ``config``
+    (:class:`~coop_envs.envs.config.EnvConfig`) for its version."""
+    moment = config.max_internal_moment if config.version >= 2 else None
+    return termination_reason(record, config.max_internal_force, moment)

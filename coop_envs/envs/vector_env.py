@@ -24,7 +24,6 @@ from gymnasium.vector.utils import batch_space
 from coop_envs.envs.batch import CarryBatch, unit_actions
 from coop_envs.envs.config import ACTION_SIZE, EnvConfig, EnvConfigError
 from coop_envs.envs.observations import observation_bounds
-from coop_envs.envs.rewards import TERMS
 
 __all__ = ["AUTORESET_MODES", "CoopCarryVectorEnv"]
 
@@ -42,7 +41,7 @@ def _gymnasium_autoreset_mode(name: str):
 
 class CoopCarryVectorEnv(VectorEnv):
     """B carrying teams stepped together (``gymnasium.make_vec`` of ``coop_envs/CoopCarry-v1``
-    and ``coop_envs/CoopCarry4-v1``).
+    and ``coop_envs/CoopCarry4-v1``, and of their ``-v2`` versions).
 
     ## Spaces
     ``single_observation_space`` and ``single_action_space`` are those of
@@ -122,7 +121,7 @@ class CoopCarryVectorEnv(VectorEnv):
             "render_fps": round(1.0 / cfg.decision_period),
         }
         self.render_mode = None
-        low, high = observation_bounds(n)
+        low, high = observation_bounds(n, cfg.version)
         self.single_observation_space = spaces.Box(
             np.tile(low, n), np.tile(high, n), dtype=np.float32
         )
@@ -202,7 +201,7 @@ class CoopCarryVectorEnv(VectorEnv):
             truncations[stepped] = out.truncated
             mask = np.zeros(B, dtype=bool)
             mask[stepped] = True
-            for term in TERMS:
+            for term in self.batch.terms:
                 values = np.zeros(B)
                 values[stepped] = out.terms[term].mean(axis=1)
                 infos[f"reward_{term}"] = values
@@ -244,7 +243,8 @@ class CoopCarryVectorEnv(VectorEnv):
         return obs, rewards, terminations, truncations, infos
 
     def state(self) -> np.ndarray:
-        """(B, state size) float32: each team's global state (:meth:`CarryBatch.state`)."""
+        """(B, state size): each team's global state (:meth:`CarryBatch.state`; float32 in
+        ``carry_v1``, float64 in ``carry_v2``)."""
         return np.stack([self.batch.state(b) for b in range(self.num_envs)])
 
     def close_extras(self, **kwargs: Any) -> None:
