@@ -10,8 +10,10 @@ only every decision step):
 - internal wrenches (from :data:`SETTLE_S` on): per basis label and for the team (at each sample
   the label with the largest force error), :func:`coop_envs.metrics.internal_wrench_stats` of
   F^I − F^I,des;
-- the object: position error to its reference (max, RMS), orientation error to its reference
-  orientation (the initial one turned by the path's heading; max), distance carried along x,
+- the object (its errors from :data:`SETTLE_S` on, as the other metrics: the grasp's landing
+  transient is no tracking error): position error to its reference (max, RMS), orientation
+  error to its reference orientation (the initial one turned by the path's heading; max),
+  distance carried along x,
   the length of the path it travelled in the ground plane, and the reference path itself.
 
 Periods that ended unstable (NaN internal wrench) are left out of the internal-wrench and
@@ -128,12 +130,13 @@ def episode_metrics(core, log: EpisodeLog, spike_threshold: float = 50.0, record
         )
     positions = np.stack(log.positions)
     references = np.stack([r.object_reference for r in records])
-    position_error = np.linalg.norm(positions - references, axis=1)[finite]
+    tracked = finite & (t > SETTLE_S)  # the margins' rule: periods ending after the settle
+    position_error = np.linalg.norm(positions - references, axis=1)[tracked]
     reference_rotation = core.team.object_rotation_reference
     orientation = np.array(
         [
             orientation_error(rotation, reference_rotation(r.time))
-            for rotation, r, ok in zip(log.rotations, records, finite, strict=True)
+            for rotation, r, ok in zip(log.rotations, records, tracked, strict=True)
             if ok
         ]
     )
