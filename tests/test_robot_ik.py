@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -11,6 +13,7 @@ from coop_envs._validation import ShapeError
 from coop_envs.robot.ik import (
     TASK_ROWS,
     FrameNotFoundError,
+    IKRequest,
     IKTargets,
     IKWeights,
     Pose,
@@ -18,6 +21,7 @@ from coop_envs.robot.ik import (
     WholeBodyIK,
     _box_qp,
     _null_space_projector,
+    step_batch,
 )
 from coop_envs.spatial import InvalidRotationError, pose_error, so3_exp
 
@@ -687,3 +691,51 @@ def test_weights_steer_the_compromise_between_conflicting_tasks(model, half_sitt
         result = ik.solve(half_sitting, targets, max_iterations=400)
         hand_error.append(np.linalg.norm(result.errors[TASK_ROWS["left_hand"]]))
     assert hand_error[1] < 0.5 * hand_error[0]
+
+
+# ---------------------------------------------------------------------------------- batch
+def _batch_requests(model, half_sitting, iks):
+    """One request per IK: each robot elsewhere, stances, held and reached hands, a hand out of
+    reach (its elbow saturates: the active set) and a knee started below its limit."""
+    rng = np.random.default_rng(11)
+    requests = []
+    for k, ik in enumerate(iks):
+        stance = ("left", "right")[k % 2]
+        q = _perturbed(model, half_sitting, rng, 0.1)
+        if k == 2:
+            targets = _reaching_targets(model, q, 1.0)
+        else:
+            targets = _targets_at(
+                model, _perturbed(model, q, rng, 0.02), stance, hands=k % 3 != 1, swing=k != 3
+            )
+        if k == 4:
+            q[model.joints[model.getJointId("r_knee")].idx_q] = -0.2
+        requests.append(IKRequest(ik, q, targets, 2))
+    return requests
+
+
+@pytest.mark.parametrize("posture_weight", [0.0, 0.3])
+def test_step_batch_is_each_robot_alone_bit_for_bit(model, half_sitting, posture_weight):
+    iks = [
+        WholeBodyIK(model, **FRAMES, nominal_posture=half_sitting, posture_weight=posture_weight)
+        for _ in range(6)
+    ]
+    requests = _batch_requests(model, half_sitting, iks)
+    batch = step_batch(requests)
+    assert any(result.saturated.any() for result in batch)  # the active set ran
+    for request, result in zip(requests, batch, strict=True):
+        alone = request.ik.step(request.q, request.targets, 2, final_errors=False)
+        assert result.q.tobytes() == alone.q.tobytes()
+        assert result.errors.tobytes() == alone.errors.tobytes()
+        np.testing.assert_array_equal(result.saturated, alone.saturated)
+
+
+def test_step_batch_reads_a_deep_copy_of_an_ik_from_its_own_data(model, half_sitting):
+    """The views of the data that the batch reads are rebound on a deep copy (snapshots)."""
+    iks = [WholeBodyIK(model, **FRAMES) for _ in range(2)]
+    copies = [copy.deepcopy(ik) for ik in iks]
+    requests = _batch_requests(model, half_sitting, iks)
+    moved = [request._replace(ik=c) for request, c in zip(requests, copies, strict=True)]
+    for request, result in zip(moved, step_batch(moved), strict=True):
+        alone = request.ik.step(request.q, request.targets, 2, final_errors=False)
+        assert result.q.tobytes() == alone.q.tobytes()

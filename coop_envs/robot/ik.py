@@ -293,6 +293,13 @@ def _box_qp(hessian, gradient, lower, upper, max_iterations):
         x = _solve_spd(hessian, gradient)
         if (x > lower).all() and (x < upper).all():
             return x, at_lower
+    return _box_qp_active_set(hessian, gradient, lower, upper, at_lower, at_upper, max_iterations)
+
+
+def _box_qp_active_set(hessian, gradient, lower, upper, at_lower, at_upper, max_iterations):
+    """:func:`_box_qp` past its first check: the active-set iterations from
+    ``clip(0, lower, upper)``, with the bounds active at 0 (``at_lower``, ``at_upper``, updated
+    in place)."""
     x = np.clip(0.0, lower, upper)
     scale = max(1.0, float(np.abs(gradient).max()))
     for _ in range(max_iterations):
@@ -448,6 +455,41 @@ class WholeBodyIK:
         self._jlog = np.zeros((4, 3, 3))
         self._reference_index = np.zeros(4, dtype=int)
         self._diagonal = np.diag_indices(self.na)
+        # Per frame of the tasks, the velocity coordinates that move it: the columns where its
+        # LOCAL_WORLD_ALIGNED Jacobian is that of the joints (zero elsewhere).
+        self._support_columns = {}
+        for frame_id in ids.values():
+            columns = np.zeros(nv, dtype=bool)
+            for joint in model.supports[model.frames[frame_id].parentJoint]:
+                if joint > 0:
+                    joint_model = model.joints[joint]
+                    columns[joint_model.idx_v : joint_model.idx_v + joint_model.nv] = True
+            self._support_columns[frame_id] = columns
+        self._bind_views()
+
+    def _bind_views(self) -> None:
+        """Numpy views of the fields of ``self.data`` that :func:`step_batch` reads (each
+        attribute access of Pinocchio builds a new array object; the views alias the data's
+        memory, which does not move for the data's life): per task frame its placement's
+        rotation and translation, the joint Jacobians ``J`` (6, nv, {W}), the CoM and its
+        Jacobian. Rebound on unpickling and deep copies (:meth:`__setstate__`), whose data is
+        another object."""
+        data = self.data
+        placements = data.oMf
+        self._frame_views = {
+            frame_id: (placements[frame_id].rotation, placements[frame_id].translation)
+            for frame_id in self.frame_ids.values()
+        }
+        self._data_views = (data.J, data.com[0], data.Jcom)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_frame_views"], state["_data_views"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._bind_views()
 
     # ----------------------------------------------------------------------------- validation
     def _frame_id(self, name: str, role: str) -> int:
@@ -738,6 +780,7 @@ def _batchable(requests) -> bool:
         and r.ik.posture_weight == ik0.posture_weight
         and np.array_equal(r.ik._weight_rows, ik0._weight_rows)
         and np.array_equal(r.ik._limited_q, ik0._limited_q)
+        and np.array_equal(r.ik._limited_v, ik0._limited_v)
         for r in requests
     )
 
@@ -833,22 +876,58 @@ class _IKBatch:
         self.lower = np.stack([ik.lower_limits for ik in iks])  # (R, na)
         self.upper = np.stack([ik.upper_limits for ik in iks])
         self.limited_q = ik0._limited_q  # the same joints for all (step_batch checks)
+        self.limited_v = ik0._limited_v
+        self.nv, self.na = nv, na
         self.clip_lower = np.stack([ik._clip_lower for ik in iks])
         self.clip_upper = np.stack([ik._clip_upper for ik in iks])
-        self.dq = np.zeros(nv)
+        # the views each evaluation reads, in the order of the frames' rows
+        self.rotation_views = [
+            ik._frame_views[i][0] for ik, ids in zip(iks, self.frame_ids, strict=True) for i in ids
+        ]
+        self.translation_views = [
+            ik._frame_views[i][1] for ik, ids in zip(iks, self.frame_ids, strict=True) for i in ids
+        ]
+        self.jacobian_views = [ik._data_views[0] for ik in iks]
+        self.com_views = [ik._data_views[1] for ik in iks]
+        self.com_jacobian_views = [ik._data_views[2] for ik in iks]
+        # (R, 5, 1, nv): the columns where a frame's Jacobian is zero (outside its support)
+        self.unsupported = ~np.array(
+            [
+                [ik._support_columns[i] for i in ids]
+                for ik, ids in zip(iks, self.frame_ids, strict=True)
+            ]
+        )[:, :, None, :]
 
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
-        """Errors (R, 24) and Jacobians (R, 24, nv) at each robot's kinematics."""
+        """Errors (R, 24) and Jacobians (R, 24, nv) at each robot's kinematics.
+
+        The frames' placements, the joint Jacobians and the CoM are read through the IKs'
+        views of their data, each field of all robots gathered by one ``np.array``. The frame
+        Jacobians are ``pin.getFrameJacobian(…, LOCAL_WORLD_ALIGNED)`` computed for all robots
+        at once: on the frame's supporting columns of the joint Jacobians ``J`` ({W}), the
+        angular rows as they are and the linear ones ``J_v − p × J_ω`` (Pinocchio's
+        ``translateJointJacobian``, the same products in the same order), zero elsewhere."""
+        r = len(self.iks)
         homogeneous, com = self.homogeneous, self.com
+        homogeneous[:, :, :3, :3] = np.array(self.rotation_views).reshape(r, 5, 3, 3)
+        homogeneous[:, :, :3, 3] = np.array(self.translation_views).reshape(r, 5, 3)
+        com[:] = self.com_views
+        self.point_jacobians[:, 0] = self.com_jacobian_views
+        joint = np.array(self.jacobian_views)[:, None]  # (R, 1, 6, nv)
         frame_jacobians = self.frame_jacobians
-        for r, (ik, frame_ids) in enumerate(zip(self.iks, self.frame_ids, strict=True)):
-            model, data = ik.model, ik.data
-            placements = data.oMf
-            for k, frame_id in enumerate(frame_ids):
-                homogeneous[r, k] = placements[frame_id].homogeneous
-                frame_jacobians[r, k] = pin.getFrameJacobian(model, data, frame_id, _LWA)
-            com[r] = data.com[0]
-            self.point_jacobians[r, 0] = data.Jcom
+        p = homogeneous[:, :, :3, 3, None]  # (R, 5, 3, 1) frame origins
+        w = joint[:, :, 3:]  # (R, 1, 3, nv)
+        frame_jacobians[:, :, 0] = joint[:, :, 0] - (
+            p[:, :, 1] * w[:, :, 2] - p[:, :, 2] * w[:, :, 1]
+        )
+        frame_jacobians[:, :, 1] = joint[:, :, 1] - (
+            p[:, :, 2] * w[:, :, 0] - p[:, :, 0] * w[:, :, 2]
+        )
+        frame_jacobians[:, :, 2] = joint[:, :, 2] - (
+            p[:, :, 0] * w[:, :, 1] - p[:, :, 1] * w[:, :, 0]
+        )
+        frame_jacobians[:, :, 3:] = w
+        np.copyto(frame_jacobians, 0.0, where=self.unsupported)
         rows, reference = self.rows, self.reference
         rotations = homogeneous[:, :, :3, :3]  # (R, 5, 3, 3)
         origins = homogeneous[:, :, :3, 3]  # (R, 5, 3)
@@ -862,11 +941,9 @@ class _IKBatch:
         errors = self.errors
         errors[:, :, 0] = self.position_des - (ref_rotation_t @ offset[..., None])[..., 0]
         error_rotation = bodies_t @ ref_rotation @ self.rotation_des
-        jlog = self.jlog
-        for r in range(len(self.iks)):
-            for k in range(4):
-                errors[r, k, 1] = pin.log3(error_rotation[r, k])
-                jlog[r, k] = pin.Jlog3(error_rotation[r, k])
+        flat = error_rotation.reshape(-1, 3, 3)
+        errors[:, :, 1] = np.array([pin.log3(e) for e in flat]).reshape(r, 4, 3)
+        jlog = np.array([pin.Jlog3(e) for e in flat]).reshape(r, 4, 3, 3)
         point_jacobians = self.point_jacobians
         point_jacobians[:, 1:] = frame_jacobians[:, 2:, :3]
         ref_linear = frame_jacobians[rows, reference, :3]  # (R, 4, 3, nv)
@@ -879,7 +956,6 @@ class _IKBatch:
         jacobian[:, :, 1] = (jlog @ error_rotation.transpose(0, 1, 3, 2) @ bodies_t) @ (
             frame_jacobians[:, 1:, 3:] - ref_angular
         )
-        r = len(self.iks)
         return errors.reshape(r, _N_ROWS), jacobian.reshape(r, _N_ROWS, -1)
 
     def update(self, qs, errors, jacobian):
@@ -891,22 +967,44 @@ class _IKBatch:
         hessian = weighted_t @ jacobian_weighted
         hessian[self.diagonal] += self.damping_sq
         gradient = (weighted_t @ (w * errors)[:, :, None])[:, :, 0]
+        q = np.array(qs)  # (R, nq)
         lower, upper = self.lower.copy(), self.upper.copy()
-        saturated = np.empty(lower.shape, dtype=bool)
-        out = np.empty((len(qs), len(qs[0])))
-        for r, (ik, q) in enumerate(zip(self.iks, qs, strict=True)):
-            h, g = hessian[r], gradient[r]
-            if self.posture_sq > 0.0:
+        if self.posture_sq > 0.0:
+            for r, ik in enumerate(self.iks):
                 projector = _null_space_projector(jacobian_weighted[r])
-                toward_nominal = pin.difference(ik.model, q, ik.nominal_posture)[_NV_ROOT:]
-                h += self.posture_sq * projector
-                g += self.posture_sq * (projector @ toward_nominal)
-            q_joints = q[ik._limited_q]
-            lower[r, ik._limited_v] -= q_joints
-            upper[r, ik._limited_v] -= q_joints
-            step, saturated[r] = _box_qp(h, g, lower[r], upper[r], 4 * ik.na + 10)
-            self.dq[_NV_ROOT:] = step
-            out[r] = pin.integrate(ik.model, q, self.dq)
+                toward_nominal = pin.difference(ik.model, q[r], ik.nominal_posture)[_NV_ROOT:]
+                hessian[r] += self.posture_sq * projector
+                gradient[r] += self.posture_sq * (projector @ toward_nominal)
+        q_joints = q[:, self.limited_q]
+        lower[:, self.limited_v] -= q_joints
+        upper[:, self.limited_v] -= q_joints
+        # _box_qp of every robot: its usual case (no bound active at 0, the unconstrained step
+        # feasible) checked for all at once, the active set per robot where it is not
+        at_lower = lower >= 0.0
+        at_upper = upper <= 0.0
+        unconstrained = ~(at_lower.any(axis=1) | at_upper.any(axis=1))
+        steps = np.zeros((len(qs), self.nv))
+        joint_steps = steps[:, _NV_ROOT:]
+        for r in np.flatnonzero(unconstrained):
+            joint_steps[r] = _solve_spd(hessian[r], gradient[r])
+        feasible = (
+            unconstrained & (joint_steps > lower).all(axis=1) & (joint_steps < upper).all(axis=1)
+        )
+        saturated = at_lower.copy()
+        max_iterations = 4 * self.na + 10
+        for r in np.flatnonzero(~feasible):
+            joint_steps[r], saturated[r] = _box_qp_active_set(
+                hessian[r],
+                gradient[r],
+                lower[r],
+                upper[r],
+                at_lower[r],
+                at_upper[r],
+                max_iterations,
+            )
+        out = np.empty_like(q)
+        for r, ik in enumerate(self.iks):
+            out[r] = pin.integrate(ik.model, q[r], steps[r])
         # the QP keeps the limits up to round-off; clip that away (all robots at once)
         limited = self.limited_q
         out[:, limited] = np.clip(out[:, limited], self.clip_lower, self.clip_upper)
