@@ -314,14 +314,14 @@ def test_servos_have_the_urdf_limits_and_unitree_gains(urdf, mj):
         ):
             assert mj.actuator(group[k]).name == name
             assert mj.actuator_trnid[group[k], 0] == mj.joint(joint).id
-    kp = np.array([C.KP[j] for j in C.ACTUATED_JOINTS])
-    kd = np.array([C.KD[j] for j in C.ACTUATED_JOINTS])
+    # Unitree's gains times the walking stiffness scale, the damping ratio kept
+    kp = C.SERVO_SCALE * np.array([C.KP[j] for j in C.ACTUATED_JOINTS])
+    kd = math.sqrt(C.SERVO_SCALE) * np.array([C.KD[j] for j in C.ACTUATED_JOINTS])
     np.testing.assert_array_equal(mj.actuator_gainprm[pos, 0], kp)
     np.testing.assert_array_equal(mj.actuator_biasprm[pos, 1], -kp)  # τ = kp (ctrl − q)
     np.testing.assert_array_equal(mj.actuator_biasprm[vel, 2], -kd)  # τ = kd (ctrl − q̇)
     np.testing.assert_array_equal(mj.actuator_gainprm[tau, 0], 1.0)
-    assert kp[C.ACTUATED_JOINTS.index("right_knee_joint")] == 150.0
-    assert kd[C.ACTUATED_JOINTS.index("waist_yaw_joint")] == 3.0
+    assert C.KP["right_knee_joint"] == 150.0 and C.KD["waist_yaw_joint"] == 3.0
     np.testing.assert_allclose(mj.dof_armature[6:], [C.ARMATURE[j] for j in C.ACTUATED_JOINTS])
     assert np.all(mj.dof_armature[:6] == 0) and np.all(mj.dof_damping == 0)
 
@@ -463,7 +463,7 @@ HOLD_KP, HOLD_KD = 10.0, math.sqrt(10.0)
 
 
 def _on_floor(leg_kp_scale: float, leg_kd_scale: float):
-    spec = build_spec(visual_meshes=False)
+    spec = build_spec(visual_meshes=False, servo_scale=1.0)  # Unitree's gains, then the legs
     spec.worldbody.add_geom(
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5.0, 5.0, 0.1], contype=1
     )

@@ -17,9 +17,11 @@ link's mass and inertia (the same file feeds Pinocchio, :mod:`~coop_envs.robot.g
       actuator[29:58]   velocity servo   ctrl = q̇_des [rad/s],   τ = kd (q̇_des − q̇)
       actuator[58:87]   motor            ctrl = τ_ff [N·m],      τ = τ_ff
 
-  i.e. the command of the G1's motor drivers (q, dq, kp, kd, τ), with Unitree's kp and kd
-  (:data:`constants.KP`, :data:`constants.KD`), evaluated inside MuJoCo at the physics rate
-  (implicit in velocity with ``implicitfast``). Position ctrl is clamped to the joint range;
+  i.e. the command of the G1's motor drivers (q, dq, kp, kd, τ), with kp = s·:data:`constants.KP`
+  and kd = √s·:data:`constants.KD` (Unitree's gains scaled by ``servo_scale`` s, which keeps
+  their damping ratios; default :data:`constants.SERVO_SCALE` = 10, the stiffness the walking
+  controller needs, docs/g1.md), evaluated inside MuJoCo at the physics rate (implicit in
+  velocity with ``implicitfast``). Position ctrl is clamped to the joint range;
 * sites (:data:`constants.SITES`): ``imu`` on the pelvis IMU, ``sole_*`` at the middle of each
   sole's bottom face, ``grasp_*`` on the rubber hands' palms, ``ankle_ft_*`` at the ankle-roll
   axes, ``wrist_ft_*`` where the hand mounts on the wrist-yaw link;
@@ -179,17 +181,20 @@ def stand_qpos(model: mujoco.MjModel, posture: dict[str, float] | None = None) -
     return qpos
 
 
-def build_spec(visual_meshes: bool = True) -> mujoco.MjSpec:
+def build_spec(visual_meshes: bool = True, servo_scale: float = C.SERVO_SCALE) -> mujoco.MjSpec:
     """The G1 as a :class:`mujoco.MjSpec` (see the module doc).
 
     Args:
         visual_meshes: add the URDF's STL meshes as visual geoms (about 0.5 s more to compile);
             without them the model has only the two sole boxes, which is all the physics uses.
+        servo_scale: s of the servo gains kp = s·KP, kd = √s·KD (1: Unitree's own).
 
     Raises:
         G1NotInstalledError: ``example-robot-data`` is missing (``pip install 'coop-envs[g1]'``).
         ModelMismatchError: the installed URDF's joints differ from :mod:`constants`.
     """
+    if not (math.isfinite(servo_scale) and servo_scale > 0):
+        raise ValueError(f"servo_scale must be a positive number, got {servo_scale}")
     path = urdf_path()
     spec = mujoco.MjSpec.from_file(str(path))
     _check_joints(spec, path)
@@ -227,12 +232,12 @@ def build_spec(visual_meshes: bool = True) -> mujoco.MjSpec:
     for joint in C.ACTUATED_JOINTS:
         act = spec.add_actuator(name=names.position_actuator(joint), target=joint)
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        act.set_to_position(kp=C.KP[joint])
+        act.set_to_position(kp=servo_scale * C.KP[joint])
         act.inheritrange = 1.0  # ctrl clamped to the joint range
     for joint in C.ACTUATED_JOINTS:
         act = spec.add_actuator(name=names.velocity_actuator(joint), target=joint)
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        act.set_to_velocity(kv=C.KD[joint])
+        act.set_to_velocity(kv=math.sqrt(servo_scale) * C.KD[joint])
     for joint in C.ACTUATED_JOINTS:
         act = spec.add_actuator(name=names.torque_actuator(joint), target=joint)
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
@@ -266,6 +271,6 @@ def build_spec(visual_meshes: bool = True) -> mujoco.MjSpec:
     return spec
 
 
-def build_model(visual_meshes: bool = True) -> mujoco.MjModel:
+def build_model(visual_meshes: bool = True, servo_scale: float = C.SERVO_SCALE) -> mujoco.MjModel:
     """The compiled G1 of :func:`build_spec` (the robot alone, no floor)."""
-    return build_spec(visual_meshes).compile()
+    return build_spec(visual_meshes, servo_scale).compile()
