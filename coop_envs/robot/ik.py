@@ -465,6 +465,14 @@ class WholeBodyIK:
                     joint_model = model.joints[joint]
                     columns[joint_model.idx_v : joint_model.idx_v + joint_model.nv] = True
             self._support_columns[frame_id] = columns
+        # what step_batch needs equal across the robots it stacks, besides the damping and the
+        # posture weight (the arrays are this instance's own and do not change)
+        self._batch_key = (
+            nv,
+            self._weight_rows.tobytes(),
+            self._limited_q.tobytes(),
+            self._limited_v.tobytes(),
+        )
         self._bind_views()
 
     def _bind_views(self) -> None:
@@ -773,14 +781,12 @@ def _batchable(requests) -> bool:
     weights, the damping, the posture weight and the number of iterations."""
     first = requests[0]
     ik0 = first.ik
+    key = ik0._batch_key
     return all(
-        r.ik.nv == ik0.nv
-        and r.iterations == first.iterations
+        r.iterations == first.iterations
         and r.ik.damping == ik0.damping
         and r.ik.posture_weight == ik0.posture_weight
-        and np.array_equal(r.ik._weight_rows, ik0._weight_rows)
-        and np.array_equal(r.ik._limited_q, ik0._limited_q)
-        and np.array_equal(r.ik._limited_v, ik0._limited_v)
+        and r.ik._batch_key == key
         for r in requests
     )
 
@@ -814,10 +820,16 @@ def step_batch(requests) -> list[IKResult]:
         stance_world.append(ik.data.oMf[reference[0]].copy())
     batch = _IKBatch(iks, references)
     errors = saturated = None
+    joint_jacobians = pin.computeJointJacobians
+    com_jacobian = pin.jacobianCenterOfMass
+    frame_placements = pin.updateFramePlacements
     for k in range(requests[0].iterations):
-        if k > 0:
+        if k > 0:  # WholeBodyIK._forward with the Jacobians
             for ik, q in zip(iks, qs, strict=True):
-                ik._forward(q, with_jacobians=True)
+                model, data = ik.model, ik.data
+                joint_jacobians(model, data, q)
+                com_jacobian(model, data, False)
+                frame_placements(model, data)
         errors, jacobian = batch.evaluate()
         qs, saturated = batch.update(qs, errors, jacobian)
     results = []
