@@ -69,6 +69,7 @@ from coop_envs.envs.config import EnvConfig
 from coop_envs.envs.core import CarryCore
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
 from coop_envs.envs.faults import SENSOR_FAULT_PRESETS, SensorFaults
+from coop_envs.robot.registry import ROBOTS
 
 __all__ = [
     "compare",
@@ -98,6 +99,7 @@ def run_carry(
     waypoints: tuple | str = (),
     start_ramp: float = 0.0,
     sensor_faults: SensorFaults | str | None = None,
+    robot: str = "hrp2_like",
 ) -> dict:
     """Run one carrying episode and return its metrics (and, with ``record``, time series).
 
@@ -107,7 +109,9 @@ def run_carry(
     controller's wall time per control period [µs]; with ``record`` the series also hold
     ``controller_fi`` (the internal wrench the controller estimated, (K, 6(p−1))).
     ``sensor_faults`` is :class:`~coop_envs.envs.config.EnvConfig`'s (None, a
-    :class:`~coop_envs.envs.faults.SensorFaults` or a preset's name).
+    :class:`~coop_envs.envs.faults.SensorFaults` or a preset's name). ``robot``: the
+    humanoids (:data:`coop_envs.robot.registry.ROBOTS`; the G1 with its walking parameters,
+    :meth:`~coop_envs.controllers.walking.WalkingControllerConfig.for_robot`).
     """
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration must be a positive number of seconds, got {duration}")
@@ -124,6 +128,7 @@ def run_carry(
         push_force=push_force,
         carry_config=config,
         sensor_faults=sensor_faults,
+        robot=robot,
     )
     core = CarryCore(env_config, duration=duration)
     log = EpisodeLog(core)
@@ -224,6 +229,7 @@ def compare(
     runs = {c: [r for r in results if r["controller"] == c] for c in CONTROLLERS}
     return {
         "robots": n_robots,
+        "robot": kwargs.get("robot", "hrp2_like"),
         "seeds": list(seeds),
         "speed_mps": speed,
         "duration_s": duration,
@@ -233,6 +239,11 @@ def compare(
     }
 
 
+def _describe_robot(robot: str | None) -> str:
+    """`` (g1)`` for a robot other than the default ``hrp2_like``, else nothing."""
+    return "" if robot in (None, "hrp2_like") else f" ({robot})"
+
+
 def markdown_table(comparison: dict) -> str:
     """The comparison as a markdown table."""
 
@@ -240,7 +251,8 @@ def markdown_table(comparison: dict) -> str:
         return "–" if value is None else f"{value * scale:.{digits}f}"
 
     lines = [
-        f"{comparison['robots']} humanoids, {comparison['speed_mps']} m/s, "
+        f"{comparison['robots']} humanoids{_describe_robot(comparison.get('robot'))}, "
+        f"{comparison['speed_mps']} m/s, "
         f"{comparison['duration_s']} s, seeds {comparison['seeds']}, "
         f"path {_describe_path(comparison.get('path'))}",
         "",
@@ -309,6 +321,9 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m baselines.evaluate", description=__doc__.split("\n\n")[0]
     )
     parser.add_argument("--robots", type=int, choices=(2, 4), default=2)
+    parser.add_argument(
+        "--robot", choices=ROBOTS, default="hrp2_like", help="the humanoid model (g1: extra [g1])"
+    )
     parser.add_argument("--controller", choices=CONTROLLERS, default="symmetry")
     parser.add_argument("--speed", type=float, default=0.1, help="object speed on its path [m/s]")
     parser.add_argument("--path", choices=PATH_KINDS, default="straight", help="object path")
@@ -349,6 +364,7 @@ def main(argv: list[str] | None = None) -> int:
         "waypoints": args.waypoints,
         "start_ramp": args.start_ramp,
         "sensor_faults": args.sensor_faults,
+        "robot": args.robot,
     }
     try:
         make_path(args.path, args.speed, 0.0, args.radius, args.waypoints, args.start_ramp)

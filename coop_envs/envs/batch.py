@@ -207,7 +207,7 @@ class CarryBatch:
         self.n = n = config.n_robots
         humanoid = HumanoidModel(config.robot)
         self.cores = [CarryCore(config, humanoid=humanoid) for _ in range(B)]
-        self.observation_size = observation_size(n, config.version)
+        self.observation_size = observation_size(n, config.version, config.robot)
         self.terms = terms_of(config)
         self.action_scale = action_scale(config)
         self.rngs = [seeding.np_random(None)[0] for _ in range(B)]

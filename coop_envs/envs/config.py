@@ -91,7 +91,7 @@ class EnvConfig:
         n_robots: 2 (facing each other) or 4 (two such pairs side by side).
         controller: the analytic team controller the residual acts on, one of
             ``"symmetry"``, ``"position_only"``, ``"leader_follower"``.
-        robot: ``"hrp2_like"`` or ``"hoap2_like"``.
+        robot: ``"hrp2_like"``, ``"hoap2_like"`` or ``"g1"`` (the Unitree G1, extra ``[g1]``).
         object_size: full box edges (x, y, z) [m]; None: the scene's default.
         object_mass: nominal object mass [kg] (what the controller assumes); None: the scene's
             default (2.5 kg per HRP-2).

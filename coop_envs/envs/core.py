@@ -29,7 +29,6 @@ import dataclasses
 import math
 import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import NamedTuple
 
 import mujoco
@@ -44,12 +43,13 @@ from coop_envs.controllers.carry import (
     carry_basis,
     run_rounds,
 )
+from coop_envs.controllers.walking import WalkingControllerConfig
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.faults import SensorFaultProcess, hand_wrench_maps
 from coop_envs.envs.observations import own_labels
 from coop_envs.metrics import FallCriterion, zmp_margins
-from coop_envs.robot import constants as C
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.names import SIDES
 from coop_envs.sim import Scene, SensorReadout
 from coop_envs.sim.physics import BatchPhysics
 from coop_envs.sim.scene import OBJECT_BODY, ConfigError
@@ -220,9 +220,10 @@ class CarryCore:
             np.divide(average, counts, out=average, where=counts > 0)
         if humanoid is None:
             humanoid = HumanoidModel(config.robot)
-        elif Path(humanoid.path).name != Path(HumanoidModel.resolve(config.robot)).name:
+        elif humanoid.robot.name != config.robot:
             raise EnvConfigError(
-                f"humanoid was loaded from {humanoid.path}, but the configuration's robot is "
+                f"humanoid is a {humanoid.robot.name!r} (loaded from {humanoid.path}), but the "
+                f"configuration's robot is "
                 f"{config.robot!r}: share a HumanoidModel(config.robot)"
             )
         self.humanoid = humanoid
@@ -234,7 +235,7 @@ class CarryCore:
         self.nq, self.nv = self._scene.model.nq, self._scene.model.nv
         model = self._scene.model
         self._grasp_site_ids = np.array(
-            [model.site(f"object_grasp_{i}_{side}").id for i in range(self.n) for side in C.SIDES]
+            [model.site(f"object_grasp_{i}_{side}").id for i in range(self.n) for side in SIDES]
         )  # (p,) in grasp-offset order
         self._grasp_site_pos0 = model.site_pos[self._grasp_site_ids].copy()
         # the grasp plan: where each robot's hands are to hold the object (its object-side
@@ -243,7 +244,13 @@ class CarryCore:
         self.grasp_points_planned = self._grasp_site_pos0.reshape(self.n, 2, 3).copy()
         self.headings_planned = self._scene.base_poses[:, 3].copy()
         self.data = None
-        base = config.carry_config if config.carry_config is not None else CarryConfig()
+        base = (
+            config.carry_config
+            if config.carry_config is not None
+            else CarryConfig(
+                walking=WalkingControllerConfig.for_robot(config.robot, posture_weight=0.0)
+            )
+        )
         # every law that integrates over a period runs at the environment's control period
         periodic = {
             name: dataclasses.replace(getattr(base, name), period=config.control_period)
@@ -293,10 +300,12 @@ class CarryCore:
         grasp = np.zeros((self.p, 3))
         if cfg.grasp_offset > 0:
             grasp = rng.uniform(-cfg.grasp_offset, cfg.grasp_offset, (self.p, 3))
-        joints = np.zeros((self.n, C.NUM_ACTUATED))
+        robot = self._scene.robot_spec
+        joints = np.zeros((self.n, robot.num_actuated))
         if cfg.initial_joint_noise > 0:
-            joints = rng.uniform(-1.0, 1.0, (self.n, C.NUM_ACTUATED)) * cfg.initial_joint_noise
-            joints[:, :12] *= 2.0 / 3.0  # legs: the feet must stay flat enough to stand
+            joints = rng.uniform(-1.0, 1.0, joints.shape) * cfg.initial_joint_noise
+            # legs: the feet must stay flat enough to stand
+            joints[:, robot.leg_joint_indices.ravel()] *= 2.0 / 3.0
         return Perturbation(mass_factor, push_time, push_angle, grasp, joints)
 
     def _apply_initial_perturbation(self, perturbation: Perturbation) -> None:

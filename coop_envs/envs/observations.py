@@ -105,7 +105,7 @@ import numpy as np
 from coop_envs.controllers.estimation import KinematicsRequest, anchored, measure_kinematics
 from coop_envs.envs.config import ACTION_SIZE
 from coop_envs.metrics import zmp_margins
-from coop_envs.robot import constants as C
+from coop_envs.robot.registry import robot_spec
 from coop_envs.spatial import so3_log
 from coop_envs.walking.footsteps import Foot, SupportPhase, wrap_angle
 
@@ -141,8 +141,8 @@ TIME_CAP = 2.0
 _FIXED = (
     ("imu_quat", 4),
     ("imu_gyro", 3),
-    ("joint_pos", C.NUM_ACTUATED),
-    ("joint_vel", C.NUM_ACTUATED),
+    ("joint_pos", None),  # one entry per actuated joint of the robot (RobotSpec)
+    ("joint_vel", None),
     ("hand_wrench", 12),
     ("zmp", 2),
     ("zmp_valid", 1),
@@ -171,12 +171,16 @@ def _check_version(version) -> int:
     return int(version)
 
 
-def observation_structure(n_robots: int, version: int = 1) -> dict[str, slice]:
+def observation_structure(
+    n_robots: int, version: int = 1, robot: str = "hrp2_like"
+) -> dict[str, slice]:
     """Name → slice of one agent's observation vector of ``carry_v{version}`` (the tables in
-    the module docstring)."""
-    fixed = _FIXED
+    the module docstring) for humanoids ``robot`` (its joint count sizes ``joint_pos`` and
+    ``joint_vel``: 28 on the generated robots, 29 on the G1)."""
+    joints = robot_spec(robot).num_actuated
+    fixed = tuple((name, joints if size is None else size) for name, size in _FIXED)
     if _check_version(version) == 2:
-        fixed = (("gravity", 3), *_FIXED[1:])
+        fixed = (("gravity", 3), *fixed[1:])
     layout = [*fixed, ("internal_error", 6 * (2 * n_robots - 1)), ("nominal_hands", 6)]
     if version == 2:
         layout.append(("previous_action", ACTION_SIZE))
@@ -187,15 +191,17 @@ def observation_structure(n_robots: int, version: int = 1) -> dict[str, slice]:
     return structure
 
 
-def observation_size(n_robots: int, version: int = 1) -> int:
+def observation_size(n_robots: int, version: int = 1, robot: str = "hrp2_like") -> int:
     """Length of one agent's observation."""
-    return max(s.stop for s in observation_structure(n_robots, version).values())
+    return max(s.stop for s in observation_structure(n_robots, version, robot).values())
 
 
-def observation_bounds(n_robots: int, version: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def observation_bounds(
+    n_robots: int, version: int = 1, robot: str = "hrp2_like"
+) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) float32 bounds of one agent's observation."""
-    structure = observation_structure(n_robots, version)
-    size = observation_size(n_robots, version)
+    structure = observation_structure(n_robots, version, robot)
+    size = observation_size(n_robots, version, robot)
     low = np.full(size, -np.inf, dtype=np.float32)
     high = np.full(size, np.inf, dtype=np.float32)
 
@@ -529,8 +535,11 @@ def _preview_samples(period: float) -> tuple[int, ...]:
 
 
 @functools.lru_cache(maxsize=16)
-def _layout(n_robots: int, version: int = 1) -> tuple[dict[str, slice], int]:
-    return observation_structure(n_robots, version), observation_size(n_robots, version)
+def _layout(n_robots: int, version: int, robot: str) -> tuple[dict[str, slice], int]:
+    return (
+        observation_structure(n_robots, version, robot),
+        observation_size(n_robots, version, robot),
+    )
 
 
 def observe_teams(cores, roles, previous_actions=None) -> np.ndarray:
@@ -543,7 +552,7 @@ def observe_teams(cores, roles, previous_actions=None) -> np.ndarray:
     cores = list(cores)
     k, n = len(cores), cores[0].n
     version = cores[0].config.version
-    structure, size = _layout(n, version)
+    structure, size = _layout(n, version, cores[0].config.robot)
     out = np.zeros((k, n, size))
     live = [q for q, core in enumerate(cores) if core.record is None or not core.record.unstable]
     if live:

@@ -170,8 +170,8 @@ class CarryParallelEnv(ParallelEnv):
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         if cfg.version != 1:
             self.metadata["name"] = f"carry_v{cfg.version}"
-        self.observation_structure = observation_structure(n, cfg.version)
-        low, high = observation_bounds(n, cfg.version)
+        self.observation_structure = observation_structure(n, cfg.version, cfg.robot)
+        low, high = observation_bounds(n, cfg.version, cfg.robot)
         self._observation_space = spaces.Box(low, high, dtype=np.float32)
         self._action_space = spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
         self.observation_spaces = {a: self._observation_space for a in self.possible_agents}

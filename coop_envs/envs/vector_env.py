@@ -121,7 +121,7 @@ class CoopCarryVectorEnv(VectorEnv):
             "render_fps": round(1.0 / cfg.decision_period),
         }
         self.render_mode = None
-        low, high = observation_bounds(n, cfg.version)
+        low, high = observation_bounds(n, cfg.version, cfg.robot)
         self.single_observation_space = spaces.Box(
             np.tile(low, n), np.tile(high, n), dtype=np.float32
         )
