@@ -159,3 +159,25 @@ def test_two_g1s_stand_in_a_scene_with_the_box_and_read_their_sensors():
         assert data.xpos[robot.waist_body, 2] > 0.7
     sag = scene.object_position_grasp[2] - data.qpos[scene.object_qpos][2]
     assert 0.0 < sag < 0.05
+
+
+def test_no_module_outside_robot_names_a_robot_s_joints():
+    """Joint and body names come from a robot's spec: outside ``coop_envs/robot/`` no module
+    imports the generated family's names (``coop_envs.robot.constants``) or the G1's."""
+    from pathlib import Path
+
+    import coop_envs
+
+    root = Path(coop_envs.__file__).parent
+    offenders = [
+        str(path.relative_to(root.parent))
+        for folder in (root, root.parent / "baselines", root.parent / "training")
+        if folder.is_dir()
+        for path in folder.rglob("*.py")
+        if root / "robot" not in path.parents
+        and any(
+            name in path.read_text()
+            for name in ("robot.constants", "robot import constants", "robot.g1.constants")
+        )
+    ]
+    assert offenders == []

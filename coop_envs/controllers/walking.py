@@ -394,7 +394,7 @@ class WalkingDiagnostics(NamedTuple):
 
 
 class WalkingOutput(NamedTuple):
-    """Servo commands of one period, :data:`~coop_envs.robot.constants.ACTUATED_JOINTS` order."""
+    """Servo commands of one period, in the robot's joint order (``RobotSpec.actuated_joints``)."""
 
     q_des: np.ndarray  # (joints,) [rad]
     qdot_des: np.ndarray  # (joints,) [rad/s]
