@@ -142,3 +142,18 @@ def test_unknown_frame(robot):
 def test_bad_q_shape(robot):
     with pytest.raises(ValueError, match=r"^q must have shape \(35,\), got \(34,\)$"):
         robot.forward(np.zeros(34))
+
+
+def test_inverse_dynamics_at_is_inverse_dynamics_bit_for_bit(robot):
+    """The control loop's variant, calls after calls with other frames (the joints a call set
+    are cleared at the next): the checked method's results to the last bit."""
+    rng = np.random.default_rng(5)
+    names = ("sole_right", "sole_left", "grasp_right", "grasp_left")
+    for chosen in (names, names[:2], (), names[1:], names[2:3], names):
+        qpos, qvel, qacc = _random_state(robot.mj_model, rng)
+        q, v, a = robot.q_from_mujoco(qpos), robot.v_from_mujoco(qpos, qvel), qacc
+        wrenches = {name: 100.0 * rng.normal(size=6) for name in chosen}
+        at = robot.inverse_dynamics_at(
+            q, v, a, robot.wrench_frames(chosen), [wrenches[name] for name in chosen]
+        )
+        assert at.tobytes() == robot.inverse_dynamics(q, v, a, wrenches).tobytes()

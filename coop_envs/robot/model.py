@@ -128,6 +128,11 @@ class HumanoidModel:
         self.q_half_sitting = self.q_from_mujoco(key.qpos)
         self._frame_ids = {f.name: i for i, f in enumerate(self.model.frames)}
         self._fext = [pin.Force.Zero() for _ in range(self.model.njoints)]
+        # inverse_dynamics_at's: a Pinocchio vector (rnea takes it as it is, a list is
+        # converted at every call) and the joints it set at its last call (the others are zero)
+        self._fext_at = pin.StdVec_Force()
+        self._fext_at.extend(pin.Force.Zero() for _ in range(self.model.njoints))
+        self._fext_at_set: list[int] = []
 
     # ---- coordinates ----
     @staticmethod
@@ -285,13 +290,31 @@ class HumanoidModel:
         """
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
-        fext = self._fext
-        for f in fext:
-            f.setZero()
+        fext = self._fext_at
+        touched = self._fext_at_set
+        for parent in touched:
+            fext[parent].setZero()
+        touched.clear()
+        placements = data.oMi
         for (frame_id, parent), w in zip(frames, wrenches, strict=True):
-            origin = pin.updateFramePlacement(model, data, frame_id).translation
-            world = pin.Force(w[:3], w[3:] + cross3(origin, w[:3]))
-            fext[parent] += data.oMi[parent].actInv(world)
+            ox, oy, oz = pin.updateFramePlacement(model, data, frame_id).translation.tolist()
+            fx, fy, fz, mx, my, mz = w.tolist()
+            # to {W} at the world origin (m + o × f, the operations of cross3 on floats), then
+            # into the parent joint's frame
+            world = pin.Force(
+                np.array(
+                    [
+                        fx,
+                        fy,
+                        fz,
+                        mx + (oy * fz - oz * fy),
+                        my + (oz * fx - ox * fz),
+                        mz + (ox * fy - oy * fx),
+                    ]
+                )
+            )
+            fext[parent] += placements[parent].actInv(world)
+            touched.append(parent)
         tau = pin.rnea(model, data, q, v, a, fext).copy()
         tau[6:] += self.damping * v[6:]
         return tau
