@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -170,3 +172,67 @@ def test_the_estimate_needs_the_kinematics_first():
     walker.estimator.measured = None
     with pytest.raises(RuntimeError, match="measure_kinematics"):
         hand_poses([walker.estimator])
+
+
+def _kinematics_by_pinocchio(estimator, request_q, request_v):
+    """The fields of one robot's kinematics read as Pinocchio gives them (placements'
+    ``homogeneous``, ``getFrameJacobian``), on data of its own."""
+    model = estimator.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, request_q)
+    pin.updateFramePlacements(model, data)
+    pin.centerOfMass(model, data, request_q, request_v, False)
+    placements = np.array([data.oMf[i].homogeneous for i in estimator.frames])
+    jacobians = np.empty((1, 2, 3, model.nv - 3))
+    for k, frame in enumerate(estimator.sole_frames):
+        jacobians[0, k] = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:3, 3:]
+    velocity = np.matmul(jacobians, request_v[None, None, 3:, None])[0, ..., 0]
+    return placements, data.oMi[1].homogeneous, data.com[0].copy(), data.vcom[0].copy(), velocity
+
+
+def test_measured_kinematics_are_pinocchios_bit_for_bit(walking_robots):
+    """The frames, the root, the CoM and the soles' velocities gathered through the views and
+    the soles' Jacobians computed for all robots at once are Pinocchio's own, to the bit."""
+    walkers = [w for w, *_ in walking_robots]
+    answers = measure_kinematics([w.kinematics_request(r) for w, r, *_ in walking_robots])
+    for walker, answer in zip(walkers, answers, strict=True):
+        kin = answer.row()
+        v = np.zeros(walker.estimator.model.nv)
+        request = walker.kinematics_request(walking_robots[walkers.index(walker)][1])
+        v[3:6], v[6:] = request.imu_gyro, request.joint_vel
+        placements, root, com, com_velocity, velocity = _kinematics_by_pinocchio(
+            walker.estimator, kin.q, v
+        )
+        for field, expected in (
+            (kin.soles, placements[0:2, :3, 3]),
+            (kin.ft_positions, placements[2:4, :3, 3]),
+            (kin.ft_rotations, placements[2:4, :3, :3]),
+            (kin.grasp_positions, placements[4:6, :3, 3]),
+            (kin.grasp_rotations, placements[4:6, :3, :3]),
+            (kin.waist_rotation, root[:3, :3]),
+            (kin.waist_position, root[:3, 3]),
+            (kin.com, com),
+            (kin.com_velocity, com_velocity),
+            (kin.sole_velocity, velocity),
+        ):
+            assert np.ascontiguousarray(field).tobytes() == np.ascontiguousarray(expected).tobytes()
+
+
+def test_a_copy_given_data_of_its_own_reads_its_own_data(walking_robots):
+    """A shallow copy of an estimator with a new ``data`` (as the observations' initial CoM
+    makes) and a deep copy measure what the estimator measures, and leave its data alone."""
+    walker, reading = walking_robots[1][:2]
+    est = walker.estimator
+    (answer,) = measure_kinematics([walker.kinematics_request(reading)])
+    expected = [np.array(field) for field in answer.row()]
+    shallow = copy.copy(est)
+    shallow.data = est.model.createData()
+    deep = copy.deepcopy(est)
+    other, other_reading = walking_robots[2][:2]
+    measure_kinematics([other.kinematics_request(other_reading)])  # est's data unchanged
+    for twin in (shallow, deep):
+        request = walker.kinematics_request(reading)._replace(estimator=twin)
+        (again,) = measure_kinematics([request, other.kinematics_request(other_reading)])[:1]
+        for field, value in zip(again.row(), expected, strict=True):
+            assert np.array(field).tobytes() == value.tobytes()
+    assert est.data is not shallow.data and est.views()[2] is not shallow.views()[2]

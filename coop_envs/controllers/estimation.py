@@ -106,6 +106,42 @@ class RobotEstimator:
         self.com_velocity = np.zeros(3)
         self.anchor_alpha = np.array([0.5, 0.5])
         self.anchor_feet = np.array(feet, dtype=float)
+        # per frame read (and the root joint) the velocity coordinates that move it: where its
+        # LOCAL_WORLD_ALIGNED Jacobian is that of the joints (zero elsewhere)
+        supported = np.zeros((len(self.sole_frames), model.nv), dtype=bool)
+        for k, frame_id in enumerate(self.sole_frames):
+            for joint in model.supports[model.frames[frame_id].parentJoint]:
+                if joint > 0:
+                    joint_model = model.joints[joint]
+                    supported[k, joint_model.idx_v : joint_model.idx_v + joint_model.nv] = True
+        self._sole_unsupported = ~supported
+        self._views_of = None
+
+    def views(self) -> tuple:
+        """Numpy views of the fields of :attr:`data` that :func:`measure_kinematics` reads
+        (each attribute access of Pinocchio builds a new array object; a view aliases the
+        data's memory, which does not move for the data's life): the rotations and translations
+        of :attr:`frames`' placements and of the root joint's, the joint Jacobians ``J``
+        (6, nv, {W}), the CoM and its velocity. Bound again when :attr:`data` is another object
+        (a copy given data of its own) and left out of copies and pickles."""
+        if self._views_of is not self.data:
+            data = self.data
+            placements = [data.oMf[i] for i in self.frames] + [data.oMi[1]]
+            self._views = (
+                [placement.rotation for placement in placements],
+                [placement.translation for placement in placements],
+                data.J,
+                data.com[0],
+                data.vcom[0],
+            )
+            self._views_of = data
+        return self._views
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state.pop("_views", None)
+        state["_views_of"] = None
+        return state
 
     @property
     def kinematics(self) -> MeasuredKinematics:
@@ -140,7 +176,9 @@ class KinematicsAnswer(NamedTuple):
 def measure_kinematics(requests: list[KinematicsRequest]) -> list[KinematicsAnswer]:
     """Phase 1 (module docstring) of R robots: their kinematics at the measured configuration
     into (R, …) arrays. The configurations and the sole velocities' products are array
-    operations; Pinocchio's kinematics, frame placements, CoM and sole Jacobians run per robot.
+    operations; Pinocchio's kinematics, frame placements and CoM run per robot, and their
+    fields are gathered through each estimator's views (:meth:`RobotEstimator.views`); the
+    soles' Jacobians are computed from the joint Jacobians for all robots.
     Each robot's estimator keeps its answer (its row, its share of the wall time) and its
     Pinocchio data; returns the answers in order."""
     t0 = time.perf_counter()
@@ -169,22 +207,51 @@ def measure_kinematics(requests: list[KinematicsRequest]) -> list[KinematicsAnsw
     v[:, 6:] = [r.joint_vel for r in requests]
     placements = np.empty((count, 6, 4, 4))  # soles, ankle F/T, grasp frames; right, left
     root = np.empty((count, 4, 4))
-    com = np.empty((count, 2, 3))  # the CoM, its velocity
     sole_jacobians = np.empty((count, 2, 3, nv - 3))  # linear rows, all but the base's
-    world_aligned = pin.LOCAL_WORLD_ALIGNED
+    rotations, translations, joint_jacobians, coms, com_velocities = [], [], [], [], []
+    joint_jacobians_of, frame_placements, center_of_mass = (
+        pin.computeJointJacobians,
+        pin.updateFramePlacements,
+        pin.centerOfMass,
+    )
     for r, request in enumerate(requests):
         est = request.estimator
         model, data = est.model, est.data
-        q_r, v_r = q[r], v[r]
-        pin.computeJointJacobians(model, data, q_r)
-        pin.updateFramePlacements(model, data)
-        pin.centerOfMass(model, data, q_r, v_r, False)
-        frames = data.oMf
-        placements[r] = [frames[i].homogeneous for i in est.frames]
-        root[r] = data.oMi[1].homogeneous
-        com[r] = data.com[0], data.vcom[0]
-        for k, frame in enumerate(est.sole_frames):
-            sole_jacobians[r, k] = pin.getFrameJacobian(model, data, frame, world_aligned)[:3, 3:]
+        q_r = q[r]
+        joint_jacobians_of(model, data, q_r)
+        frame_placements(model, data)
+        center_of_mass(model, data, q_r, v[r], False)
+        views = est.views()
+        rotations += views[0]
+        translations += views[1]
+        joint_jacobians.append(views[2])
+        coms.append(views[3])
+        com_velocities.append(views[4])
+    rotations = np.array(rotations).reshape(count, 7, 3, 3)  # the frames', then the root's
+    translations = np.array(translations).reshape(count, 7, 3)
+    placements[:, :, :3, :3] = rotations[:, :6]
+    placements[:, :, :3, 3] = translations[:, :6]
+    root[:, :3, :3] = rotations[:, 6]
+    root[:, :3, 3] = translations[:, 6]
+    com = np.empty((count, 2, 3))  # the CoM, its velocity
+    com[:, 0] = coms
+    com[:, 1] = com_velocities
+    # the soles' pin.getFrameJacobian(…, LOCAL_WORLD_ALIGNED) for all robots: on the frame's
+    # supporting columns of J, the linear rows J_v − p × J_ω (Pinocchio's
+    # translateJointJacobian, the same products in the same order), zero elsewhere
+    joint = np.array(joint_jacobians)[:, None]  # (R, 1, 6, nv)
+    p = placements[:, 0:2, :3, 3, None]  # (R, 2, 3, 1) sole origins
+    w = joint[:, :, 3:]
+    linear = np.empty((count, 2, 3, nv))
+    linear[:, :, 0] = joint[:, :, 0] - (p[:, :, 1] * w[:, :, 2] - p[:, :, 2] * w[:, :, 1])
+    linear[:, :, 1] = joint[:, :, 1] - (p[:, :, 2] * w[:, :, 0] - p[:, :, 0] * w[:, :, 2])
+    linear[:, :, 2] = joint[:, :, 2] - (p[:, :, 0] * w[:, :, 1] - p[:, :, 1] * w[:, :, 0])
+    np.copyto(
+        linear,
+        0.0,
+        where=np.array([r.estimator._sole_unsupported for r in requests])[:, :, None, :],
+    )
+    sole_jacobians[:] = linear[..., 3:]
     sole_velocity = np.matmul(sole_jacobians, v[:, None, 3:, None])[..., 0]
     batch = MeasuredKinematics(
         q,

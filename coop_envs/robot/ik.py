@@ -480,8 +480,8 @@ class WholeBodyIK:
         attribute access of Pinocchio builds a new array object; the views alias the data's
         memory, which does not move for the data's life): per task frame its placement's
         rotation and translation, the joint Jacobians ``J`` (6, nv, {W}), the CoM and its
-        Jacobian. Rebound on unpickling and deep copies (:meth:`__setstate__`), whose data is
-        another object."""
+        Jacobian. Rebound on unpickling and copies (:meth:`__setstate__`), and by
+        :func:`step_batch` when ``self.data`` was replaced."""
         data = self.data
         placements = data.oMf
         self._frame_views = {
@@ -489,10 +489,11 @@ class WholeBodyIK:
             for frame_id in self.frame_ids.values()
         }
         self._data_views = (data.J, data.com[0], data.Jcom)
+        self._views_of = data
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        del state["_frame_views"], state["_data_views"]
+        del state["_frame_views"], state["_data_views"], state["_views_of"]
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -856,6 +857,9 @@ class _IKBatch:
 
     def __init__(self, iks: list[WholeBodyIK], references: list) -> None:
         self.iks = iks
+        for ik in iks:
+            if ik._views_of is not ik.data:  # given data of its own since
+                ik._bind_views()
         r, ik0 = len(iks), iks[0]
         nv, na = ik0.nv, ik0.na
         self.rows = np.arange(r)[:, None]
