@@ -192,7 +192,10 @@ def test_without_object():
             r"^layout 'two_pairs' places 4 robot\(s\), but n_robots is 2; "
             r"use layout='facing' or None$",
         ),
-        ({"robot": "atlas"}, r"^robot must be one of \['hrp2_like', 'hoap2_like', 'g1'\], got 'atlas'$"),
+        (
+            {"robot": "atlas"},
+            r"^robot must be one of \['hrp2_like', 'hoap2_like', 'g1'\], got 'atlas'$",
+        ),
         ({"timestep": 0.0}, r"^timestep must be a positive number of seconds, got 0.0$"),
         (
             {"control_period": 0.0055},
