@@ -198,7 +198,8 @@ class SymmetryConfig:
 
 
 class SymmetryOutput(NamedTuple):
-    """One period of the law. Arrays are fresh copies."""
+    """One period of the law. Arrays are fresh (rows of one batch's arrays, never the law's
+    state)."""
 
     hand_positions: np.ndarray  # (p, 3) reference grasp-frame positions in {W} [m]
     hand_rotations: np.ndarray  # (p, 3, 3) reference grasp-frame orientations in {W}
@@ -441,20 +442,36 @@ class SymmetryLaw:
 
     def feedforward(self, object_acceleration_desired=None) -> np.ndarray:
         """(p, 6) hand-on-object wrenches in {H_j} realising F^A,des and F^I,des, (6.49)."""
+        return _hand_feedforward(
+            self._hand_positions,
+            self._hand_rotations,
+            self.stick_hand,
+            self._object_feedforward(object_acceleration_desired),
+        )
+
+    def _object_feedforward(self, object_acceleration_desired=None) -> np.ndarray:
+        """(p, 6) the wrenches at O in {W} the hands apply for F^A,des and F^I,des, (6.49)."""
         applied_des = np.zeros(6)
         applied_des[2] = self.object_mass * GRAVITY
         if object_acceleration_desired is not None:
             acc = as_finite_array(object_acceleration_desired, (3,), "object_acceleration_desired")
             applied_des[:3] += self.object_mass * acc
-        wrench_object = (
-            self.load_sharing @ applied_des + self.basis.V @ self.internal_desired
-        ).reshape(self.p, 6)
-        rot_t = np.transpose(self._hand_rotations, (0, 2, 1))
-        tips, _ = self._tips(self._hand_positions, self._hand_rotations)
-        offsets = self._hand_positions - tips  # from O to each hand
-        force_hand = np.einsum("pij,pj->pi", rot_t, wrench_object[:, :3])
-        moment_o = wrench_object[:, 3:] - cross3(offsets, wrench_object[:, :3])
-        return np.concatenate([force_hand, np.einsum("pij,pj->pi", rot_t, moment_o)], axis=1)
+        return (self.load_sharing @ applied_des + self.basis.V @ self.internal_desired).reshape(
+            self.p, 6
+        )
+
+
+def _hand_feedforward(positions, rotations, stick_hand, wrench_object) -> np.ndarray:
+    """The wrenches at O ``wrench_object`` (rows, 6) mapped to the hand frames of the reference
+    hand poses ``positions`` (rows, 3), ``rotations`` (rows, 3, 3) with their sticks
+    ``stick_hand`` (rows, 3): (rows, 6) in {H_j}. Row by row, so any number of teams' hands at
+    once (each row's products those of its team alone)."""
+    rot_t = np.transpose(rotations, (0, 2, 1))
+    tips = positions + np.einsum("pij,pj->pi", rotations, stick_hand)
+    offsets = positions - tips  # from O to each hand
+    force_hand = np.einsum("pij,pj->pi", rot_t, wrench_object[:, :3])
+    moment_o = wrench_object[:, 3:] - cross3(offsets, wrench_object[:, :3])
+    return np.concatenate([force_hand, np.einsum("pij,pj->pi", rot_t, moment_o)], axis=1)
 
 
 class LawRequest(NamedTuple):
@@ -570,19 +587,31 @@ def step_batch(requests) -> list[SymmetryOutput]:
     new_tip_rotations = so3_exp_many(sticks[:, 3:]) @ tip_rotations
     hand_rotations = new_tip_rotations @ np.transpose(hand_object, (0, 2, 1))
     hand_positions = new_tips - np.einsum("pij,pj->pi", hand_rotations, stick_hand)
+    feedforward = _hand_feedforward(
+        hand_positions,
+        hand_rotations,
+        stick_hand,
+        np.concatenate(
+            [
+                law._object_feedforward(request.object_acceleration_desired)
+                for law, request in zip(laws, requests, strict=True)
+            ]
+        ),
+    )
+    positions_out, rotations_out = hand_positions.copy(), hand_rotations.copy()
     outputs = []
-    for k, (law, request) in enumerate(zip(laws, requests, strict=True)):
+    for k, law in enumerate(laws):
         rows = slice(k * p, (k + 1) * p)
         law._hand_rotations = hand_rotations[rows]
         law._hand_positions = hand_positions[rows]
         outputs.append(
             SymmetryOutput(
-                hand_positions=law._hand_positions.copy(),
-                hand_rotations=law._hand_rotations.copy(),
+                hand_positions=positions_out[rows],
+                hand_rotations=rotations_out[rows],
                 wrench_applied=splits[k][0],
                 wrench_internal=splits[k][1],
                 internal_error=internal_errors[k],
-                hand_wrench_feedforward=law.feedforward(request.object_acceleration_desired),
+                hand_wrench_feedforward=feedforward[rows],
                 object_correction=law._object_correction.copy(),
             )
         )
