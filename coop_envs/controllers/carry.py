@@ -33,6 +33,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from coop_envs._validation import as_finite_array, unchecked
+from coop_envs.controllers.estimation import grasp_poses as estimated_grasp_poses
 from coop_envs.controllers.estimation import hand_poses as estimated_hand_poses
 from coop_envs.controllers.estimation import measure_kinematics
 from coop_envs.controllers.leader_follower import (
@@ -607,8 +608,15 @@ class CarryController:
         support of its last estimate). The grasp frame's pose in the FK's wrist frame is
         calibrated at the first call (the grasp plan against the FK of that instant), so the
         grasp's offset from the model's nominal grasp site and the base estimate's initial
-        error cancel."""
-        positions, rotations = estimated_hand_poses([w.estimator for w in self.walkers])
+        error cancel. The calibration is handed to the robots' estimators, so that the next
+        :func:`~coop_envs.controllers.estimation.measure_kinematics` composes every team's
+        grasp frames at once (:func:`~coop_envs.controllers.estimation.grasp_poses`)."""
+        estimators = [w.estimator for w in self.walkers]
+        if self._grasp_in_fk is not None:
+            poses = estimated_grasp_poses(estimators)  # the pass's, for the whole batch
+            if poses is not None:
+                return poses
+        positions, rotations = estimated_hand_poses(estimators)
         positions = positions.reshape(self.p, 3)
         rotations = rotations.reshape(self.p, 3, 3)
         if self._grasp_in_fk is None:
@@ -617,6 +625,9 @@ class CarryController:
                 np.einsum("pij,pj->pi", rotations_t, self.hand_positions0 - positions),
                 rotations_t @ self.hand_rotations0,
             )
+            for i, estimator in enumerate(estimators):
+                rows = slice(2 * i, 2 * i + 2)
+                estimator.grasp_in_fk = (self._grasp_in_fk[0][rows], self._grasp_in_fk[1][rows])
         offset, rotation = self._grasp_in_fk
         return positions + np.einsum("pij,pj->pi", rotations, offset), rotations @ rotation
 

@@ -37,6 +37,7 @@ from coop_envs.walking.zmp import ZmpEstimate, zmp_from_ankle_ft
 
 __all__ = [
     "Anchored",
+    "AnchoredHands",
     "Estimate",
     "EstimateRequest",
     "KinematicsAnswer",
@@ -46,6 +47,7 @@ __all__ = [
     "anchor",
     "anchored",
     "estimate",
+    "grasp_poses",
     "hand_poses",
     "measure_kinematics",
 ]
@@ -89,6 +91,9 @@ class RobotEstimator:
         com_velocity: (3,) the filtered CoM velocity of the last :func:`estimate` [m/s].
         anchor_alpha, anchor_feet: the load shares (2,) and planned soles (2, 3) the last
             estimate was anchored on (both soles, half each, before the first).
+        grasp_in_fk: None, or the grasp frames' poses in the anchored FK's grasp frames
+            ``(offsets (2, 3), rotations (2, 3, 3))``, rows right, left, that its team
+            calibrated (:func:`grasp_poses`).
     """
 
     def __init__(
@@ -106,6 +111,7 @@ class RobotEstimator:
         self.com_velocity = np.zeros(3)
         self.anchor_alpha = np.array([0.5, 0.5])
         self.anchor_feet = np.array(feet, dtype=float)
+        self.grasp_in_fk: tuple[np.ndarray, np.ndarray] | None = None
         # per frame read (and the root joint) the velocity coordinates that move it: where its
         # LOCAL_WORLD_ALIGNED Jacobian is that of the joints (zero elsewhere)
         supported = np.zeros((len(self.sole_frames), model.nv), dtype=bool)
@@ -161,12 +167,26 @@ class KinematicsRequest(NamedTuple):
     imu_gyro: np.ndarray  # (3,) the root body's angular velocity, its own axes [rad/s]
 
 
+class AnchoredHands(NamedTuple):
+    """The grasp frames of a :func:`measure_kinematics` batch anchored on the support of each
+    robot's last estimate (:func:`hand_poses`), and the anchors used (rows of the batch)."""
+
+    positions: np.ndarray  # (R, 2, 3) in {W} [m]
+    rotations: np.ndarray  # (R, 2, 3, 3)
+    alpha: list  # each robot's anchor_alpha object at the pass
+    feet: list  # each robot's anchor_feet object at the pass
+    # with every robot's grasp_in_fk set, the grasp frames calibrated (:func:`grasp_poses`):
+    grasp_positions: np.ndarray | None  # (R·2, 3)
+    grasp_rotations: np.ndarray | None  # (R·2, 3, 3)
+
+
 class KinematicsAnswer(NamedTuple):
     """What :func:`measure_kinematics` answers one robot: its row of the batch."""
 
     batch: MeasuredKinematics
     index: int
     seconds: float  # this robot's share of the pass's wall time [s]
+    hands: AnchoredHands | None = None  # the batch's anchored grasp frames
 
     def row(self) -> MeasuredKinematics:
         """The robot's row (views into the batch)."""
@@ -266,11 +286,56 @@ def measure_kinematics(requests: list[KinematicsRequest]) -> list[KinematicsAnsw
         placements[:, 4:6, :3, 3],
         placements[:, 4:6, :3, :3],
     )
+    hands = _anchored_hands(batch, [r.estimator for r in requests])
     share = (time.perf_counter() - t0) / count
-    answers = [KinematicsAnswer(batch, r, share) for r in range(count)]
+    answers = [KinematicsAnswer(batch, r, share, hands) for r in range(count)]
     for request, answer in zip(requests, answers, strict=True):
         request.estimator.measured = answer
     return answers
+
+
+def _anchored_hands(kin: MeasuredKinematics, estimators) -> AnchoredHands:
+    """:func:`hand_poses` of a whole batch (and, where every robot has its ``grasp_in_fk``,
+    :func:`grasp_poses`), each row's operations those of its robot alone."""
+    alpha = [e.anchor_alpha for e in estimators]
+    feet = [e.anchor_feet for e in estimators]
+    shift = anchor(kin.soles, np.array(alpha), np.array(feet))
+    positions = kin.grasp_positions + shift[:, None, :]
+    rotations = kin.grasp_rotations
+    grasp = [e.grasp_in_fk for e in estimators]
+    if any(g is None for g in grasp):
+        return AnchoredHands(positions, rotations, alpha, feet, None, None)
+    offsets = np.concatenate([g[0] for g in grasp])
+    turns = np.concatenate([g[1] for g in grasp])
+    flat = rotations.reshape(-1, 3, 3)
+    return AnchoredHands(
+        positions,
+        rotations,
+        alpha,
+        feet,
+        positions.reshape(-1, 3) + np.einsum("pij,pj->pi", flat, offsets),
+        flat @ turns,
+    )
+
+
+def _batch_rows(estimators):
+    """``(hands, rows)``: the :class:`AnchoredHands` of the estimators' last
+    :func:`measure_kinematics` and their rows in it (a slice where contiguous), when they all
+    come from one batch and none has been anchored anew since; else None."""
+    answers = [e.measured for e in estimators]
+    if any(a is None for a in answers):
+        return None
+    hands = answers[0].hands
+    if hands is None or any(a.hands is not hands for a in answers):
+        return None
+    rows = [a.index for a in answers]
+    for e, r in zip(estimators, rows, strict=True):
+        if e.anchor_alpha is not hands.alpha[r] or e.anchor_feet is not hands.feet[r]:
+            return None
+    first = rows[0]
+    if rows == list(range(first, first + len(rows))):
+        return hands, slice(first, first + len(rows))
+    return hands, rows
 
 
 def _stacked(estimators: list[RobotEstimator]) -> MeasuredKinematics:
@@ -307,11 +372,33 @@ def hand_poses(estimators: list[RobotEstimator]) -> tuple[np.ndarray, np.ndarray
     ``anchor_feet``): ``(positions (R, 2, 3) [m], rotations (R, 2, 3, 3))``, rows right,
     left. No simulator state: the pose the hybrid law (6.83) reads, "from the forward
     kinematics of the arms"."""
+    found = _batch_rows(estimators)
+    if found is not None:  # anchored in the pass already
+        hands, rows = found
+        return hands.positions[rows].copy(), hands.rotations[rows].copy()
     kin = _stacked(estimators)
     alpha = np.array([e.anchor_alpha for e in estimators])
     feet = np.array([e.anchor_feet for e in estimators])
     shift = anchor(kin.soles, alpha, feet)
     return kin.grasp_positions + shift[:, None, :], kin.grasp_rotations.copy()
+
+
+def grasp_poses(estimators: list[RobotEstimator]) -> tuple[np.ndarray, np.ndarray] | None:
+    """The calibrated grasp frames' poses of R robots, ``(positions (2R, 3), rotations
+    (2R, 3, 3))`` in {W}, rows robot by robot, right then left: each robot's :func:`hand_poses`
+    composed with its ``grasp_in_fk``, ``r + R o`` and ``R R_o``, as :func:`measure_kinematics`
+    computed them for the whole batch; None where it could not (a robot without
+    ``grasp_in_fk``, rows of different passes, an anchor changed since): the caller composes
+    :func:`hand_poses` itself then (the same operations)."""
+    found = _batch_rows(estimators)
+    if found is None or found[0].grasp_positions is None:
+        return None
+    hands, rows = found
+    if isinstance(rows, slice):
+        rows = slice(2 * rows.start, 2 * rows.stop)
+    else:
+        rows = [2 * r + k for r in rows for k in range(2)]
+    return hands.grasp_positions[rows].copy(), hands.grasp_rotations[rows].copy()
 
 
 class Anchored(NamedTuple):
