@@ -351,6 +351,12 @@ def solve_team_requests(requests: list) -> list:
     (:class:`~coop_envs.controllers.symmetry.LawRequest`) solved in one batch by
     :func:`~coop_envs.controllers.symmetry.step_batch`, the walking controllers' by
     :func:`~coop_envs.controllers.walking.solve_walker_requests` (each kind in one batch)."""
+    if requests and type(requests[0]) is LawRequest:  # the law's round: its requests alone
+        if all(type(r) is LawRequest for r in requests):
+            return law_step_batch(requests)
+    else:
+        if all(type(r) is not LawRequest for r in requests):
+            return solve_walker_requests(requests)
     answers: list = [None] * len(requests)
     law = [k for k, r in enumerate(requests) if type(r) is LawRequest]
     if law:
@@ -373,20 +379,30 @@ def run_rounds(phases: list) -> tuple[list, list[float]]:
     still running)."""
     values: list = [None] * len(phases)
     seconds = [0.0] * len(phases)
-    requests = {k: next(phase) for k, phase in enumerate(phases)}
-    while requests:
-        t0 = time.perf_counter()
-        answers = solve_team_requests([r for pending in requests.values() for r in pending])
-        share = (time.perf_counter() - t0) / len(requests)
+    pending = [next(phase) for phase in phases]
+    running = list(range(len(phases)))
+    clock = time.perf_counter
+    while running:
+        if len(running) == 1:
+            requests = pending[running[0]]
+        else:
+            requests = [r for k in running for r in pending[k]]
+        t0 = clock()
+        answers = solve_team_requests(requests)
+        share = (clock() - t0) / len(running)
         first = 0
-        for k, pending in list(requests.items()):
+        still = []
+        for k in running:
+            count = len(pending[k])
             seconds[k] += share
             try:
-                requests[k] = phases[k].send(answers[first : first + len(pending)])
+                pending[k] = phases[k].send(answers[first : first + count])
             except StopIteration as stop:
                 values[k] = stop.value
-                del requests[k]
-            first += len(pending)
+            else:
+                still.append(k)
+            first += count
+        running = still
     return values, seconds
 
 

@@ -628,15 +628,13 @@ def solve_walker_requests(requests: list) -> list:
     :class:`~coop_envs.controllers.estimation.EstimateRequest` by
     :func:`~coop_envs.controllers.estimation.estimate`, :class:`IKRequest` by
     :func:`solve_requests`. Raises TypeError for a request of another kind."""
+    if requests:  # the usual round: one kind (checked before the general gathering)
+        kind = type(requests[0])
+        solve = WALKER_SOLVERS.get(kind)
+        if solve is not None and all(type(r) is kind for r in requests):
+            return solve(requests)
     answers: list = [None] * len(requests)
-    solvers = (
-        (KinematicsRequest, measure_kinematics),
-        (PatternRequest, solve_patterns),
-        (EstimateRequest, estimate),
-        (IKRequest, solve_requests),
-        (ServoRequest, servo_commands),
-    )
-    for kind, solve in solvers:
+    for kind, solve in WALKER_SOLVERS.items():
         where = [k for k, r in enumerate(requests) if type(r) is kind]
         if where:
             for k, answer in zip(where, solve([requests[k] for k in where]), strict=True):
@@ -645,6 +643,17 @@ def solve_walker_requests(requests: list) -> list:
     if unknown:
         raise TypeError(f"no solver for the phase requests {sorted(unknown)}")
     return answers
+
+
+WALKER_SOLVERS = {
+    KinematicsRequest: measure_kinematics,
+    PatternRequest: solve_patterns,
+    EstimateRequest: estimate,
+    IKRequest: solve_requests,
+    ServoRequest: servo_commands,
+}
+"""Each kind of the walking controllers' phase requests and the function that solves a list of
+them (:func:`solve_walker_requests`), in the order a mixed list is solved."""
 
 
 def run_phases(phases):
