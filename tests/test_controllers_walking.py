@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import ast
 import inspect
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -17,6 +18,7 @@ from coop_envs.controllers.walking import (
     WalkingCommand,
     WalkingController,
     WalkingControllerConfig,
+    _swing_jacobians,
     split_between_feet,
     swing_levelling_correction,
 )
@@ -346,3 +348,35 @@ def test_mean_heading_has_no_jump_at_pi():
     assert mean_heading([3.1, -3.1]) == pytest.approx(-np.pi)
     assert mean_heading([0.1, 0.3]) == pytest.approx(0.2)
     assert mean_heading([-3.0, 2.9]) == pytest.approx(2.9 + 0.5 * (2 * np.pi - 5.9))
+
+
+def test_the_swing_soles_local_jacobians_are_pinocchios_bit_for_bit(humanoid):
+    """servo_commands' swing-levelling Jacobians, for many robots at once, are
+    ``pin.getFrameJacobian(…, LOCAL)`` on the leg's columns, bit for bit (the sign of zero
+    included), at random measured postures."""
+    rng = np.random.default_rng(7)
+    feet = np.array([[0.0, -0.1, 0.0], [0.0, 0.1, 0.0]])
+    walkers = [WalkingController(humanoid, feet) for _ in range(6)]
+    model = humanoid.model
+    samples = []
+    for r, walker in enumerate(walkers):
+        q = pin.randomConfiguration(
+            model, model.lowerPositionLimit.clip(-3, 3), model.upperPositionLimit.clip(-3, 3)
+        )
+        q[:3] = rng.normal(size=3)
+        quat = rng.normal(size=4)
+        q[3:7] = quat / np.linalg.norm(quat)
+        data = walker.estimator.data
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        samples.append(SimpleNamespace(swing_foot=r % 2))
+    rows = [0, 1, 3, 4, 5]
+    jacobians = _swing_jacobians(walkers, samples, rows)
+    for j, i in enumerate(rows):
+        walker, k = walkers[i], samples[i].swing_foot
+        expected = pin.getFrameJacobian(
+            model, walker.estimator.data, walker._sole_ids[k], pin.LOCAL
+        )[:, walker._leg_columns[k]]
+        np.testing.assert_array_equal(jacobians[j], expected)
+        np.testing.assert_array_equal(np.signbit(jacobians[j]), np.signbit(expected))
+    assert _swing_jacobians(walkers, samples, []).shape == (0, 6, 6)

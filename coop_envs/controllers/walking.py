@@ -546,9 +546,14 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
     if held.any():
         hand_wrenches = np.array([h for h in hands if h is not None])
         force[held] = force[held] - hand_wrenches[:, :, :3].sum(axis=1)
-    soles = np.array(
-        [[w.ik.data.oMf[i].translation for i in w._ik_sole_ids] for w in walkers]
-    )  # the IK's sole frames
+    sole_views = []  # the IK's sole frames, through its bound views
+    for w in walkers:
+        ik = w.ik
+        if ik._views_of is not ik.data:  # given data of its own since
+            ik._bind_views()
+        frame_views = ik._frame_views
+        sole_views += [frame_views[i][1] for i in w._ik_sole_ids]
+    soles = np.array(sole_views).reshape(count, 2, 3)
     wrenches = sole_wrenches(force, alpha, cop, soles)
     tau_ff = np.empty((count, q.shape[1] - _NQ_ROOT))
     for i, (walker, hand) in enumerate(zip(walkers, hands, strict=True)):
@@ -565,9 +570,12 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
     t3 = time.perf_counter()
     # 5: the swing levelling (Pinocchio, per robot) and the foot damping
     q_des = q[:, _NQ_ROOT:].copy()
-    for i, walker in enumerate(walkers):
-        if configs[i].swing_levelling:
-            q_des[i, walker._leg_joints] += walker._swing_levelling(samples[i], q[i])
+    levelled = [i for i in range(count) if configs[i].swing_levelling]
+    swinging = [i for i in levelled if samples[i].swing_foot is not None]
+    jacobians = dict(zip(swinging, _swing_jacobians(walkers, samples, swinging), strict=True))
+    for i in levelled:
+        walker = walkers[i]
+        q_des[i, walker._leg_joints] += walker._swing_levelling(samples[i], q[i], jacobians.get(i))
     damped = np.array([c.foot_damping for c in configs])
     if damped.any():
         rows = np.flatnonzero(damped)
@@ -619,6 +627,39 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
             )
         )
     return answers
+
+
+def _swing_jacobians(walkers, samples, rows) -> np.ndarray:
+    """The swing soles' LOCAL Jacobians on their leg's six columns, (len(rows), 6, 6), of the
+    robots ``rows`` at the measured posture (their estimators' data, step 1): for all of them
+    at once, Pinocchio's ``getFrameJacobian(…, LOCAL)`` bit for bit: each column's
+    ``oMf.actInv`` of the joint Jacobian ``J``, ``Rᵀ (J_v − p × J_ω)`` and ``Rᵀ J_ω``, in its
+    order of operations (the transposed product summed left to right)."""
+    if not rows:
+        return np.empty((0, 6, 6))
+    rotations, translations, columns = [], [], []
+    for i in rows:
+        walker = walkers[i]
+        k = int(samples[i].swing_foot)
+        views = walker.estimator.views()  # frames: the soles first, right, left
+        rotations.append(views[0][k])
+        translations.append(views[1][k])
+        columns.append(views[2][:, walker._leg_columns[k]])
+    rotation = np.array(rotations)  # (S, 3, 3)
+    p = np.array(translations)[:, :, None]  # (S, 3, 1)
+    joint = np.array(columns)  # (S, 6, 6)
+    w = joint[:, 3:]
+    linear = np.empty((len(rows), 3, 6))
+    linear[:, 0] = joint[:, 0] - (p[:, 1] * w[:, 2] - p[:, 2] * w[:, 1])
+    linear[:, 1] = joint[:, 1] - (p[:, 2] * w[:, 0] - p[:, 0] * w[:, 2])
+    linear[:, 2] = joint[:, 2] - (p[:, 0] * w[:, 1] - p[:, 1] * w[:, 0])
+    out = np.empty((len(rows), 6, 6))
+    for rows_out, x in ((slice(0, 3), linear), (slice(3, 6), w)):
+        r = rotation[:, :, :, None]  # r[:, j, i] multiplies x[:, j]
+        out[:, rows_out] = (r[:, 0] * x[:, 0, None] + r[:, 1] * x[:, 1, None]) + r[:, 2] * x[
+            :, 2, None
+        ]
+    return out
 
 
 def solve_walker_requests(requests: list) -> list:
@@ -1152,7 +1193,7 @@ class WalkingController:
         )
         return IKRequest(self.ik, self._q_ref, targets, int(cfg.ik_iterations)), com_target
 
-    def _swing_levelling(self, sample, q_ref) -> np.ndarray:
+    def _swing_levelling(self, sample, q_ref, jacobian=None) -> np.ndarray:
         """Leg-joint corrections (2, 6) [rad] that put the swing sole at its planned height, roll
         and pitch in {W} as seen from the measured waist (``swing_levelling``).
 
@@ -1164,6 +1205,8 @@ class WalkingController:
         measured posture (the leg joints move the sole relative to the waist). The leg's own
         tracking error does not enter, so no loop is closed around the swing foot's servos.
         The correction blends in after lift-off; after touch-down it is held and decays.
+        ``jacobian``: that LOCAL Jacobian on the swing leg's columns (6, 6) when the caller has
+        it (:func:`servo_commands`, for all robots at once), else Pinocchio's here.
         """
         cfg = self.config
         release = 1.0 - cfg.period / cfg.swing_levelling_release
@@ -1186,14 +1229,15 @@ class WalkingController:
         pin.forwardKinematics(model, data, q_ref)
         sole_reference = pin.updateFramePlacement(model, data, sole_id)
         # the estimate's data holds the joint Jacobians at the measured posture (step 1)
-        jac = pin.getFrameJacobian(model, self.estimator.data, sole_id, pin.LOCAL)
-        jac = jac[:, self._leg_columns[k]]
+        if jacobian is None:
+            jacobian = pin.getFrameJacobian(model, self.estimator.data, sole_id, pin.LOCAL)
+            jacobian = jacobian[:, self._leg_columns[k]]
         waist_rotation, waist_position = self._waist_estimate
         target = swing_levelling_correction(
             data.oMi[1].actInv(sole_reference),
             pin.SE3(waist_rotation, waist_position),
             pin.SE3(sample.feet_rotation[k], sample.feet_position[k]),
-            jac,
+            jacobian,
         )
         u = min(1.0, self._swing_elapsed[k] / cfg.swing_levelling_ramp)
         w = u * u * (3.0 - 2.0 * u)
