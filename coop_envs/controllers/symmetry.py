@@ -493,7 +493,10 @@ def _stackable(requests) -> bool:
     """Whether the teams' laws share what :func:`step_batch` stacks: the configuration and the
     team size."""
     law0 = requests[0].law
-    return all(r.law.config == law0.config and r.law.p == law0.p for r in requests)
+    config, p = law0.config, law0.p
+    return all(
+        (r.law.config is config or r.law.config == config) and r.law.p == p for r in requests
+    )
 
 
 def _wrenches_at_centres(positions, rotations, wrenches, tips, teams: int) -> np.ndarray:

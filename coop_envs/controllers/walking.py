@@ -1087,7 +1087,9 @@ class WalkingController:
         sample = pattern.sample
         self._last_touchdown = sample.touchdown
         t3 = time.perf_counter()
-        feet_plan = np.column_stack([sample.feet_position[:, :2], sample.feet_yaw])  # (2, 3)
+        feet_plan = np.empty((2, 3))  # [x, y, ψ] per foot
+        feet_plan[:, :2] = sample.feet_position[:, :2]
+        feet_plan[:, 2] = sample.feet_yaw
         single = None if sample.swing_foot is None else sample.stance_foot
         contact_plan = np.ones(2, dtype=bool)
         if sample.swing_foot is not None:
