@@ -739,3 +739,29 @@ def test_step_batch_reads_a_deep_copy_of_an_ik_from_its_own_data(model, half_sit
     for request, result in zip(moved, step_batch(moved), strict=True):
         alone = request.ik.step(request.q, request.targets, 2, final_errors=False)
         assert result.q.tobytes() == alone.q.tobytes()
+
+
+def test_step_batch_keeps_what_it_stacks_only_for_the_same_iks(model, half_sitting):
+    """The stacked limits and the per-stance frames are kept between periods: a batch of the
+    same IKs twice, the IKs reordered, one replaced by a deep copy and the stances swapped are
+    each robot alone, bit for bit."""
+    iks = [WholeBodyIK(model, **FRAMES) for _ in range(3)]
+    requests = _batch_requests(model, half_sitting, iks)
+    swapped = [
+        r._replace(targets=_batch_requests(model, half_sitting, iks)[(k + 1) % 3].targets)
+        for k, r in enumerate(requests)
+    ]
+    orders = [
+        requests,
+        requests,
+        requests[::-1],
+        [requests[0]._replace(ik=copy.deepcopy(iks[0])), *requests[1:]],
+        swapped,
+    ]
+    for batch in orders:
+        for request, result in zip(batch, step_batch(batch), strict=True):
+            alone = request.ik.step(request.q, request.targets, 2, final_errors=False)
+            assert result.q.tobytes() == alone.q.tobytes()
+            assert result.errors.tobytes() == alone.errors.tobytes()
+    assert hasattr(iks[0], "_stacked_limits")  # kept on the first IK, weakly
+    assert "_stacked_limits" not in copy.deepcopy(iks[0]).__dict__  # and not copied

@@ -54,6 +54,7 @@ warm-started iterations per control step (two in the feasibility study of docs/d
 from __future__ import annotations
 
 import difflib
+import weakref
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -490,10 +491,32 @@ class WholeBodyIK:
         }
         self._data_views = (data.J, data.com[0], data.Jcom)
         self._views_of = data
+        self._batch_frames_of = {}  # _batch_frames per (stance, swing) sole, on these views
+
+    def _batch_frames(self, stance_id: int, swing_id: int) -> tuple:
+        """What :class:`_IKBatch` reads of this robot with the stance sole ``stance_id``: the
+        five task frames (stance, waist, swing, left hand, right hand), their placements'
+        rotation and translation views and the columns outside their support (5, nv) bool;
+        kept per (stance, swing) while the views stay bound."""
+        frames = self._batch_frames_of.get((stance_id, swing_id))
+        if frames is None:
+            ids = self.frame_ids
+            frame_ids = (stance_id, ids["waist"], swing_id, ids["left_hand"], ids["right_hand"])
+            views = self._frame_views
+            frames = (
+                frame_ids,
+                [views[i][0] for i in frame_ids],
+                [views[i][1] for i in frame_ids],
+                ~np.array([self._support_columns[i] for i in frame_ids]),
+            )
+            self._batch_frames_of[(stance_id, swing_id)] = frames
+        return frames
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         del state["_frame_views"], state["_data_views"], state["_views_of"]
+        del state["_batch_frames_of"]
+        state.pop("_stacked_limits", None)
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -850,6 +873,24 @@ def step_batch(requests) -> list[IKResult]:
     return results
 
 
+def _stacked_limits(iks) -> tuple:
+    """The IKs' joint limits and clip bounds stacked, (R, na) each (never written to), kept on
+    the first IK for the same IKs in the same order (weak references: a batch of IKs that is
+    gone is not held)."""
+    kept = getattr(iks[0], "_stacked_limits", None)
+    if kept is not None and len(kept[0]) == len(iks):
+        if all(ref() is ik for ref, ik in zip(kept[0], iks, strict=True)):
+            return kept[1]
+    limits = tuple(
+        np.array([getattr(ik, name) for ik in iks])
+        for name in ("lower_limits", "upper_limits", "_clip_lower", "_clip_upper")
+    )
+    for array in limits:
+        array.flags.writeable = False
+    iks[0]._stacked_limits = (tuple(weakref.ref(ik) for ik in iks), limits)
+    return limits
+
+
 class _IKBatch:
     """The array half of :func:`step_batch` for R robots whose kinematics are in their IK's
     data: :meth:`WholeBodyIK._evaluate` and :meth:`WholeBodyIK._update` with a leading robot
@@ -863,21 +904,16 @@ class _IKBatch:
         r, ik0 = len(iks), iks[0]
         nv, na = ik0.nv, ik0.na
         self.rows = np.arange(r)[:, None]
-        self.frame_ids = [
-            (
-                reference[0],
-                ik.frame_ids["waist"],
-                reference[1],
-                ik.frame_ids["left_hand"],
-                ik.frame_ids["right_hand"],
-            )
+        frames = [
+            ik._batch_frames(reference[0], reference[1])
             for ik, reference in zip(iks, references, strict=True)
         ]
-        self.position_des = np.stack([reference[2] for reference in references])  # (R, 4, 3)
-        self.rotation_des = np.stack([reference[3] for reference in references])  # (R, 4, 3, 3)
+        self.frame_ids = [f[0] for f in frames]
+        self.position_des = np.array([reference[2] for reference in references])  # (R, 4, 3)
+        self.rotation_des = np.array([reference[3] for reference in references])  # (R, 4, 3, 3)
         # reference frame of each of the four blocks: stance (0) or waist (1) for held hands
         self.reference = np.zeros((r, 4), dtype=int)
-        self.reference[:, 2:] = np.stack([reference[4] for reference in references])
+        self.reference[:, 2:] = [reference[4] for reference in references]
         self.homogeneous = np.empty((r, 5, 4, 4))
         self.com = np.empty((r, 3))
         self.frame_jacobians = np.empty((r, 5, 6, nv))
@@ -889,30 +925,19 @@ class _IKBatch:
         self.damping_sq = ik0.damping**2
         self.posture_sq = ik0.posture_weight**2
         self.diagonal = (slice(None), *np.diag_indices(na))
-        self.lower = np.stack([ik.lower_limits for ik in iks])  # (R, na)
-        self.upper = np.stack([ik.upper_limits for ik in iks])
+        # (R, na) each: the limits and the clip bounds, stacked once per set of IKs
+        self.lower, self.upper, self.clip_lower, self.clip_upper = _stacked_limits(iks)
         self.limited_q = ik0._limited_q  # the same joints for all (step_batch checks)
         self.limited_v = ik0._limited_v
         self.nv, self.na = nv, na
-        self.clip_lower = np.stack([ik._clip_lower for ik in iks])
-        self.clip_upper = np.stack([ik._clip_upper for ik in iks])
         # the views each evaluation reads, in the order of the frames' rows
-        self.rotation_views = [
-            ik._frame_views[i][0] for ik, ids in zip(iks, self.frame_ids, strict=True) for i in ids
-        ]
-        self.translation_views = [
-            ik._frame_views[i][1] for ik, ids in zip(iks, self.frame_ids, strict=True) for i in ids
-        ]
+        self.rotation_views = [view for f in frames for view in f[1]]
+        self.translation_views = [view for f in frames for view in f[2]]
         self.jacobian_views = [ik._data_views[0] for ik in iks]
         self.com_views = [ik._data_views[1] for ik in iks]
         self.com_jacobian_views = [ik._data_views[2] for ik in iks]
         # (R, 5, 1, nv): the columns where a frame's Jacobian is zero (outside its support)
-        self.unsupported = ~np.array(
-            [
-                [ik._support_columns[i] for i in ids]
-                for ik, ids in zip(iks, self.frame_ids, strict=True)
-            ]
-        )[:, :, None, :]
+        self.unsupported = np.array([f[3] for f in frames])[:, :, None, :]
 
     def evaluate(self) -> tuple[np.ndarray, np.ndarray]:
         """Errors (R, 24) and Jacobians (R, 24, nv) at each robot's kinematics.
