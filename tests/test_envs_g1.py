@@ -75,6 +75,6 @@ def test_make_vec_runs_a_batch_of_g1_teams():
 
 def test_the_walking_parameters_come_from_the_robot_folder():
     core = CarryCore(EnvConfig(robot="g1"), duration=1.0)
-    assert core.carry_config.walking.ankle_damping == 16.0  # robot/g1/constants.WALKING
+    assert core.carry_config.walking.ankle_damping == 48.0  # robot/g1/constants.WALKING
     assert core.carry_config.walking.posture_weight == 0.0  # the carrying default
     assert core.humanoid.robot.name == "g1" and core.humanoid.nq == 36

@@ -198,9 +198,12 @@ KD = _per_joint(
 # RL balancing policy and do not hold the standing G1 (docs/g1.md, "Standing"); the ZMP walking
 # controller tracks joint positions as HRP-2's stiff servos do. Measured with one G1 walking
 # 8 s at 0.1 m/s and the 40 N push (seed 0): 1× falls at 5.4 s, 3× falls at 6.0 s, 5× stands
-# with a 0.5 mm minimum ZMP margin, 10× stands with 11 mm (with the foot damping of WALKING).
-# The torques stay bounded by the motors' peak (EFFORT_LIMITS, the joints' actuator-force range).
-SERVO_SCALE = 10.0
+# with a 0.5 mm minimum ZMP margin, 10× stands with 11 mm. Carrying, 10× let both G1s' steps
+# land longer than planned (their base estimates drifted 15 and 52 mm behind in 12 s, the same
+# way), so the box ran 74–83 mm ahead of its reference; 30× keeps the drifts opposite and small
+# (+15.6, −9.6 mm) and the box within 6.7 mm (docs/g1.md). The torques stay bounded by the
+# motors' peak (EFFORT_LIMITS, the joints' actuator-force range).
+SERVO_SCALE = 30.0
 
 
 def reflected_inertia(rotor_inertias, stage_ratios) -> float:
@@ -346,8 +349,8 @@ SITES = (
 # The walking controller's parameters for the G1 (WalkingControllerConfig fields; the others
 # keep HRP-2's values, timing, DCM gain and ZMP margin included). ankle_damping D: the foot
 # damping corrects an ankle-torque error with the time constant D/kp; HRP-2's 400 N·m·s/rad
-# against its 10⁴ N·m/rad ankle servos is 40 ms, and the G1's ankles (kp 10 × 40 N·m/rad) get
-# the same 40 ms with D = 16. Measured (8–10 s at 0.1 m/s, the 40 N push, seeds 0 and 1):
-# D = 400 (HRP-2's) 6.9 and 18.0 mm minimum ZMP margin, 100: 6.9 / 18.0, 40: 9.1 / 18.3,
-# 16: 11.5 / 18.8 mm. docs/g1.md has the full runs.
-WALKING = {"ankle_damping": 16.0}
+# against its 10⁴ N·m/rad ankle servos is 40 ms, and the G1's ankles (kp 30 × 40 N·m/rad) get
+# the same 40 ms with D = 48. Measured at 10× (8–10 s at 0.1 m/s, the 40 N push, seeds 0 and
+# 1): D = 400 (HRP-2's) 6.9 and 18.0 mm minimum ZMP margin, 100: 6.9 / 18.0, 40: 9.1 / 18.3,
+# and 16 (the 40 ms of 10×): 11.5 / 18.8 mm. docs/g1.md has the full runs.
+WALKING = {"ankle_damping": 48.0}

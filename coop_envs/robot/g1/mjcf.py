@@ -19,7 +19,7 @@ link's mass and inertia (the same file feeds Pinocchio, :mod:`~coop_envs.robot.g
 
   i.e. the command of the G1's motor drivers (q, dq, kp, kd, τ), with kp = s·:data:`constants.KP`
   and kd = √s·:data:`constants.KD` (Unitree's gains scaled by ``servo_scale`` s, which keeps
-  their damping ratios; default :data:`constants.SERVO_SCALE` = 10, the stiffness the walking
+  their damping ratios; default :data:`constants.SERVO_SCALE` = 30, the stiffness the walking
   controller needs, docs/g1.md), evaluated inside MuJoCo at the physics rate (implicit in
   velocity with ``implicitfast``). Position ctrl is clamped to the joint range;
 * sites (:data:`constants.SITES`): ``imu`` on the pelvis IMU, ``sole_*`` at the middle of each
