@@ -55,7 +55,9 @@ def test_training_writes_model_config_logs_and_checkpoints(run):
     assert summary["env_steps_per_s"] > 0 and summary["device"] in ("cpu", "cuda")
     evaluations = json.loads((run / "evaluations.json").read_text())
     assert [e["timesteps"] for e in evaluations] == [0, 64, 128]
-    assert all(e["falls"] == 0 and e["object_position_error_max_m"] > 0 for e in evaluations)
+    assert all(e["falls"] == 0 for e in evaluations)
+    # the object error counts from the 0.3 s settle on, and these episodes end at 0.2 s
+    assert all(e["object_position_error_max_m"] is None for e in evaluations)
 
 
 def test_resolved_config_holds_the_overrides(run):

@@ -311,6 +311,11 @@ def evaluation_row(env_kwargs: dict, seeds, act, timesteps: int) -> dict:
         for m in r["robots_metrics"]
         if m["zmp_margin_min_m"] is not None
     ]
+    errors = [
+        r["object_position_error_max_m"]
+        for r in runs
+        if r["object_position_error_max_m"] is not None
+    ]
     return {
         "timesteps": int(timesteps),
         "return_mean": float(np.mean([r["return_mean"] for r in runs])),
@@ -318,7 +323,8 @@ def evaluation_row(env_kwargs: dict, seeds, act, timesteps: int) -> dict:
         "internal_force_peak_N": float(np.mean([t["peak_N"] for t in team])) if team else None,
         "spikes": float(np.mean([t["spikes"] for t in team])) if team else None,
         "zmp_margin_min_m": min(margins) if margins else None,
-        "object_position_error_max_m": max((r["object_position_error_max_m"] or 0.0) for r in runs),
+        # None where no episode lasted past the settle (the metric counts from SETTLE_S on)
+        "object_position_error_max_m": max(errors) if errors else None,
     }
 
 
