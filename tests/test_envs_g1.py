@@ -18,15 +18,7 @@ from coop_envs.robot.g1 import source
 FAST = {"decision_period": 0.005, "max_cycles": 6, "robot": "g1"}
 
 
-def _installed() -> bool:
-    try:
-        source.urdf_path()
-    except source.G1NotInstalledError:
-        return False
-    return True
-
-
-pytestmark = pytest.mark.skipif(not _installed(), reason="needs the g1 extra")
+pytestmark = pytest.mark.skipif(not source.installed(), reason="needs the g1 extra")
 
 
 def test_the_observation_holds_the_g1_s_29_joints():

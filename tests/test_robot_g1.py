@@ -29,15 +29,9 @@ MISSING = (
 )
 
 
-def _installed() -> bool:
-    try:
-        source.urdf_path()
-    except source.G1NotInstalledError:
-        return False
-    return True
-
-
-needs_g1 = pytest.mark.skipif(not _installed(), reason="needs the g1 extra (example-robot-data)")
+needs_g1 = pytest.mark.skipif(
+    not source.installed(), reason="needs the g1 extra (example-robot-data)"
+)
 
 
 @pytest.fixture(scope="module")

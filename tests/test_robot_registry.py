@@ -15,16 +15,7 @@ from coop_envs.robot.spec import RobotSpec
 from coop_envs.sim.scene import Scene, SceneConfig
 from coop_envs.sim.sensors import SensorReadout
 
-
-def _g1_installed() -> bool:
-    try:
-        source.urdf_path()
-    except source.G1NotInstalledError:
-        return False
-    return True
-
-
-needs_g1 = pytest.mark.skipif(not _g1_installed(), reason="needs the g1 extra")
+needs_g1 = pytest.mark.skipif(not source.installed(), reason="needs the g1 extra")
 
 
 def _spec(**changes) -> RobotSpec:

@@ -86,25 +86,20 @@ class HumanoidModel:
         return Path(model) if Path(model).suffix == ".xml" else asset_path(str(model))
 
     def __init__(self, model: str | Path = "hrp2_like") -> None:
-        if isinstance(model, str) and Path(model).suffix != ".xml":
-            registry.robot_spec(model)  # an unknown name fails here, with the valid ones
-        if model == "g1":
+        # a path is a generated robot's MJCF: the family's names (the generator's)
+        name = "hrp2_like" if Path(model).suffix == ".xml" else str(model)
+        self.robot = registry.robot_spec(name)  # an unknown name fails here, with the valid ones
+        if name == "g1":
             from coop_envs.robot.g1.source import urdf_path
 
-            self.robot = registry.robot_spec("g1")
             self.path = urdf_path()
             self.mj_model = registry.mujoco_spec("g1", visual_meshes=False).compile()
             self.model = registry.pinocchio_model("g1")
         else:
-            path = self.resolve(model)
-            # a path is a generated robot: the family's names (the generator's)
-            self.robot = registry.robot_spec(
-                str(model) if Path(model).suffix != ".xml" else "hrp2_like"
-            )
-            self.path = path
-            self.mj_model = mujoco.MjModel.from_xml_path(str(path))
+            self.path = self.resolve(model)
+            self.mj_model = mujoco.MjModel.from_xml_path(str(self.path))
             # The file's <freejoint> becomes Pinocchio's free flyer, named "root" as in MuJoCo.
-            self.model = pin.buildModelFromMJCF(str(path))
+            self.model = pin.buildModelFromMJCF(str(self.path))
         robot: RobotSpec = self.robot
         path = self.path
         self.data = self.model.createData()

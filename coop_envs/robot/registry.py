@@ -16,6 +16,8 @@ that a new robot is a folder under ``coop_envs/robot/`` and one entry here (docs
 
 from __future__ import annotations
 
+import functools
+
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -51,35 +53,27 @@ def _check(name: str) -> str:
     return name
 
 
-def _family_spec(name: str) -> RobotSpec:
+def _spec(name: str, joints, torso_joints: tuple[str, ...]) -> RobotSpec:
+    """The spec of a robot folder's name module ``joints`` (its ``ACTUATED_JOINTS``,
+    ``LEG_JOINTS``, ``ARM_JOINTS``, ``ROOT_BODY``, ``ROOT_JOINT``, ``FOOT_BODIES``,
+    ``HAND_BODIES``); both folders order a leg hip → knee → ankle pitch → ankle roll."""
     return RobotSpec(
         name=name,
-        actuated_joints=family.ACTUATED_JOINTS,
-        leg_joints=tuple(family.LEG_JOINTS[s] for s in SIDES),
-        ankle_joints=tuple((f"{s}_ankle_pitch", f"{s}_ankle_roll") for s in SIDES),
-        arm_joints=tuple(family.ARM_JOINTS[s] for s in SIDES),
-        torso_joints=family.CHEST_JOINTS,
-        root_body=family.ROOT_BODY,
-        root_joint=family.ROOT_JOINT,
-        foot_bodies=tuple(family.FOOT_BODIES[s] for s in SIDES),
-        hand_bodies=tuple(family.HAND_BODIES[s] for s in SIDES),
+        actuated_joints=joints.ACTUATED_JOINTS,
+        leg_joints=tuple(joints.LEG_JOINTS[s] for s in SIDES),
+        ankle_joints=tuple(joints.LEG_JOINTS[s][4:6] for s in SIDES),
+        arm_joints=tuple(joints.ARM_JOINTS[s] for s in SIDES),
+        torso_joints=torso_joints,
+        root_body=joints.ROOT_BODY,
+        root_joint=joints.ROOT_JOINT,
+        foot_bodies=tuple(joints.FOOT_BODIES[s] for s in SIDES),
+        hand_bodies=tuple(joints.HAND_BODIES[s] for s in SIDES),
     )
 
 
 _SPECS = {
-    **{name: _family_spec(name) for name in _GENERATED},
-    "g1": RobotSpec(
-        name="g1",
-        actuated_joints=g1.ACTUATED_JOINTS,
-        leg_joints=tuple(g1.LEG_JOINTS[s] for s in SIDES),
-        ankle_joints=tuple((f"{s}_ankle_pitch_joint", f"{s}_ankle_roll_joint") for s in SIDES),
-        arm_joints=tuple(g1.ARM_JOINTS[s] for s in SIDES),
-        torso_joints=g1.WAIST_JOINTS,
-        root_body=g1.ROOT_BODY,
-        root_joint=g1.ROOT_JOINT,
-        foot_bodies=tuple(g1.FOOT_BODIES[s] for s in SIDES),
-        hand_bodies=tuple(g1.HAND_BODIES[s] for s in SIDES),
-    ),
+    **{name: _spec(name, family, family.CHEST_JOINTS) for name in _GENERATED},
+    "g1": _spec("g1", g1, g1.WAIST_JOINTS),
 }
 
 
@@ -146,6 +140,13 @@ def half_sitting_qpos(name: str) -> np.ndarray:
         from coop_envs.robot.mjcf import half_sitting_qpos as generated
 
         return generated(PARAMS_BY_NAME[name])
+    return _g1_half_sitting_qpos().copy()
+
+
+@functools.lru_cache(maxsize=1)
+def _g1_half_sitting_qpos() -> np.ndarray:
+    """The G1's half-sitting qpos: compiling its model for it takes ≈ 0.1 s, and a scene asks
+    twice."""
     from coop_envs.robot.g1.mjcf import build_model, stand_qpos
 
     return stand_qpos(build_model(visual_meshes=False), g1.HALF_SITTING_POSTURE)

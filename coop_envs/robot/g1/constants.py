@@ -44,11 +44,17 @@ import math
 from dataclasses import dataclass
 
 from coop_envs.robot.names import (
+    ANKLE_FT_SITES,
+    FT_SITES,
+    GRASP_SITES,
     IMU_ACC_SENSOR,
     IMU_GYRO_SENSOR,
     IMU_QUAT_SENSOR,
     IMU_SITE,
     SIDES,
+    SOLE_GEOMS,
+    SOLE_SITES,
+    WRIST_FT_SITES,
 )
 
 __all__ = [
@@ -290,12 +296,6 @@ FOOT_BODIES = {side: f"{side}_ankle_roll_link" for side in SIDES}
 HAND_BODIES = {side: f"{side}_rubber_hand" for side in SIDES}
 IMU_LINK = "imu_in_pelvis"  # the pelvis IMU that Unitree's deploy config reads (imu_type)
 
-SOLE_SITES = {side: f"sole_{side}" for side in SIDES}
-SOLE_GEOMS = {side: f"sole_{side}_box" for side in SIDES}
-GRASP_SITES = {side: f"grasp_{side}" for side in SIDES}
-ANKLE_FT_SITES = {side: f"ankle_ft_{side}" for side in SIDES}
-WRIST_FT_SITES = {side: f"wrist_ft_{side}" for side in SIDES}
-FT_SITES = (*ANKLE_FT_SITES.values(), *WRIST_FT_SITES.values())
 
 # Sole box in the ankle-roll frame [m]: centre and full edge lengths (x, y, z). Its bottom face
 # is the mesh's bottom (z −0.0354); the 10 mm thickness is chosen.

@@ -20,7 +20,14 @@ from pathlib import Path
 
 from coop_envs.robot.g1.constants import URDF_SUBPATH
 
-__all__ = ["DISTRIBUTION", "INSTALL_HINT", "G1NotInstalledError", "mesh_dir", "urdf_path"]
+__all__ = [
+    "DISTRIBUTION",
+    "INSTALL_HINT",
+    "G1NotInstalledError",
+    "installed",
+    "mesh_dir",
+    "urdf_path",
+]
 
 DISTRIBUTION = "example-robot-data"
 INSTALL_HINT = "pip install 'coop-envs[g1]'"
@@ -57,3 +64,12 @@ def urdf_path() -> Path:
 def mesh_dir() -> Path:
     """The folder of the G1's STL meshes (``g1_description/meshes``)."""
     return urdf_path().parent.parent / "meshes"
+
+
+def installed() -> bool:
+    """Whether the G1's files are installed (:func:`urdf_path` finds them)."""
+    try:
+        urdf_path()
+    except G1NotInstalledError:
+        return False
+    return True
