@@ -189,6 +189,11 @@ def summary_row(results: list[dict]) -> dict:
         if m["zmp_margin_min_m"] is not None
     ]
     team = [r["internal"].get("team") for r in results if r["internal"].get("team")]
+    errors = [
+        r["object_position_error_max_m"]
+        for r in results
+        if r["object_position_error_max_m"] is not None
+    ]
     return {
         "runs": len(results),
         "falls": falls,
@@ -200,9 +205,9 @@ def summary_row(results: list[dict]) -> dict:
         "internal_moment_peak_Nm_mean": (
             float(np.mean([t["peak_Nm"] for t in team])) if team else None
         ),
-        "object_position_error_max_m": max(
-            (r["object_position_error_max_m"] or 0.0) for r in results
-        ),
+        # None where no run lasted past the settle the metric starts from (not 0.0: no error
+        # was measured, which is not a perfect carry)
+        "object_position_error_max_m": max(errors) if errors else None,
         "distance_carried_m_mean": float(np.mean([r["distance_carried_m"] for r in results])),
         "path_length_carried_m_mean": float(np.mean([r["path_length_carried_m"] for r in results])),
     }

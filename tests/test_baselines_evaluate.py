@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from baselines import video
-from baselines.evaluate import run_carry
+from baselines.evaluate import run_carry, summary_row
 
 
 def test_run_stops_at_the_first_fall_or_instability():
@@ -22,6 +22,16 @@ def test_run_stops_at_the_first_fall_or_instability():
     assert result["sim_s"] == pytest.approx(min(falls))
     assert result["push"]["time_s"] < result["sim_s"] < result["push"]["time_s"] + 0.2
     assert result["controller_us_per_step"] > 0
+
+
+def test_a_summary_without_a_measured_object_error_says_none_not_zero():
+    # a 0.2 s run ends before the 0.3 s settle the object-error metric starts from
+    short = run_carry(duration=0.2, seed=0)
+    assert short["object_position_error_max_m"] is None
+    assert summary_row([short])["object_position_error_max_m"] is None
+    # a run that measured one gives the summary its value, unchanged by the unmeasured run
+    measured = dict(short, object_position_error_max_m=0.0123)
+    assert summary_row([short, measured])["object_position_error_max_m"] == 0.0123
 
 
 def test_bad_arguments_are_explained():

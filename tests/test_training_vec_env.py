@@ -9,6 +9,7 @@ import pytest
 from gymnasium import spaces
 
 from coop_envs.carry_v1 import parallel_env
+from coop_envs.robot.g1 import source as g1_source
 from training.vec_env import AgentSetError, AgentSlots, ParallelEnvVecEnv, carry_vec_env
 
 
@@ -236,3 +237,21 @@ def test_batched_teams_are_the_copies_of_single_envs_slot_for_slot():
 def test_carry_vec_env_refuses_bad_sizes():
     with pytest.raises(ValueError, match="teams must be an integer ≥ 1, got 0"):
         carry_vec_env({}, teams=0, subprocess=False)
+
+
+@pytest.mark.parametrize("kwargs", [{"version": 2}, {"robot": "g1"}], ids=["carry_v2", "g1"])
+def test_batched_slots_take_the_spaces_of_their_version_and_robot(kwargs):
+    """The slots' observation space is the single environment's for the same version and
+    robot (carry_v2's 174 entries, the G1's 29 joints), and their observations fit it."""
+    if kwargs.get("robot") == "g1" and not g1_source.installed():
+        pytest.skip("the G1 needs the g1 extra (example-robot-data)")
+    kwargs = {"max_cycles": 2, "decision_period": 0.01, **kwargs}
+    batched = carry_vec_env(kwargs, n_processes=1, teams=1, subprocess=False)
+    single = parallel_env(**kwargs)
+    space = single.observation_space(single.possible_agents[0])
+    assert batched.observation_space == space
+    obs = batched.reset()
+    assert obs.shape == (2, *space.shape)
+    assert all(space.contains(row) for row in obs)
+    batched.close()
+    single.close()

@@ -136,7 +136,7 @@ class TeamSlots:
         self.n_teams = teams
         self.n_agents = n = config.n_robots
         self.n_slots = teams * n
-        low, high = observation_bounds(n)
+        low, high = observation_bounds(n, config.version, config.robot)
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
         self._layout = f"{teams} teams × {n} agents as slots, {ACTION_SIZE} components each"
