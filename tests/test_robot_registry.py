@@ -1,10 +1,15 @@
 """Tests of coop_envs.robot.spec and coop_envs.robot.registry: every robot by name, its joint
 roles, and the G1 running through the same scene, read-out and Pinocchio wrapper as HRP-2."""
 
+from dataclasses import replace
+
 import mujoco
 import numpy as np
 import pytest
 
+from coop_envs.controllers.carry import CarryConfig
+from coop_envs.envs.config import EnvConfig
+from coop_envs.envs.core import CarryCore
 from coop_envs.robot import constants as family
 from coop_envs.robot import registry
 from coop_envs.robot.g1 import constants as G1
@@ -63,6 +68,32 @@ def test_an_unknown_robot_names_the_known_ones():
         registry.robot_spec("atlas")
     with pytest.raises(registry.UnknownRobotError):
         HumanoidModel("atlas")
+
+
+def test_a_robot_s_team_law_gains_merge_between_the_team_default_and_the_user_s():
+    config = CarryConfig()
+    for n in (2, 4):  # the generated robots keep the team default, sized on HRP-2
+        assert config.symmetry_for(n, "hrp2_like") == config.symmetry_for(n)
+        assert registry.team_law_parameters("hoap2_like") == {}
+    g1_four = config.symmetry_for(4, "g1")
+    assert g1_four.force_gain == G1.TEAM_LAW["force_gain"]
+    assert g1_four.wrench_filter == G1.TEAM_LAW["wrench_filter"]
+    assert dict(g1_four.label_gain_scale) == {}  # no four-HRP-2 lateral raise
+    assert g1_four.object_feedback_gain == config.symmetry_for(4).object_feedback_gain
+    # the user's changes win over the robot's, field by field
+    mine = CarryConfig(symmetry={"force_gain": 1e-6}).symmetry_for(2, "g1")
+    assert mine.force_gain == 1e-6 and mine.wrench_filter == G1.TEAM_LAW["wrench_filter"]
+    with pytest.raises(registry.UnknownRobotError):
+        registry.team_law_parameters("atlas")
+
+
+@needs_g1
+def test_a_g1_team_s_law_runs_with_the_g1_s_gains():
+    core = CarryCore(EnvConfig(robot="g1"))
+    core.reset(np.random.default_rng(0))
+    assert core.team.law.config == replace(
+        CarryConfig().symmetry_for(2, "g1"), period=core.team.period
+    )
 
 
 @pytest.mark.parametrize("name", ["hrp2_like", "hoap2_like"])

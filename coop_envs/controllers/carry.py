@@ -62,6 +62,7 @@ from coop_envs.cooperation import InternalWrenchBasis, team_basis
 from coop_envs.cooperation.path import PATH_KINDS, make_path
 from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
+from coop_envs.robot.registry import team_law_parameters
 from coop_envs.spatial import GRAVITY, so3_exp
 from coop_envs.walking.footsteps import mean_heading, wrap_angle
 from coop_envs.walking.planner import reference_pose_from_hands, reference_poses_from_hands
@@ -280,20 +281,25 @@ class CarryConfig:
             )
         self.make_path()  # checks radius / waypoints
 
-    def symmetry_for(self, n_robots: int) -> SymmetryConfig:
-        """The symmetry-type law's configuration for a team of ``n_robots``: the team default
-        with the changes of :attr:`symmetry` merged onto it. The team default, every team:
-        the object pose measured through the hands' forward kinematics in the loop
+    def symmetry_for(self, n_robots: int, robot: str = "hrp2_like") -> SymmetryConfig:
+        """The symmetry-type law's configuration for a team of ``n_robots`` humanoids ``robot``:
+        the team default, then the robot folder's changes
+        (:func:`~coop_envs.robot.registry.team_law_parameters`), then the changes of
+        :attr:`symmetry`, each merged onto the one before. The team default, every team: the
+        object pose measured through the hands' forward kinematics in the loop
         (``object_feedback_gain`` 0.02 per period, 4 s⁻¹ at 5 ms; docs/design.md, "The object
         pose in the loop"). Four humanoids also: the F/T low-pass at 10 ms and the lateral (y)
         force gains raised ×3 on (AB)(CD) and ×4 on every other label (docs/design.md, "Four
-        humanoids: the levers measured")."""
+        humanoids: the levers measured"). The generated robots change nothing; the G1 sets its
+        own force gains and filter for both team sizes (docs/g1.md, "The team law's gains")."""
         four = (
             {"wrench_filter": 0.01, "label_gain_scale": FOUR_ROBOT_LABEL_GAIN_SCALE}
             if n_robots == 4
             else {}
         )
-        default = SymmetryConfig(object_feedback_gain=0.02, **four)
+        default = SymmetryConfig(
+            object_feedback_gain=0.02, **{**four, **team_law_parameters(robot)}
+        )
         return default if not self.symmetry else replace(default, **self.symmetry)
 
     def make_path(self):
@@ -515,7 +521,9 @@ class CarryController:
         self.hand_rotations0 = rotations.copy()
         sticks, rho = grasp_sticks(positions, rotations, self.object_position0, object_rotation)
         symmetry = replace(
-            cfg.symmetry_for(n), force_control=cfg.controller == "symmetry", period=self.period
+            cfg.symmetry_for(n, model.robot.name),
+            force_control=cfg.controller == "symmetry",
+            period=self.period,
         )
         self.law = SymmetryLaw(self.basis, sticks, rho, self.object_mass, symmetry)
         self.law.reset(positions, rotations)

@@ -36,6 +36,7 @@ __all__ = [
     "mujoco_spec",
     "pinocchio_model",
     "robot_spec",
+    "team_law_parameters",
     "walking_parameters",
 ]
 
@@ -160,3 +161,14 @@ def walking_parameters(name: str) -> dict[str, float]:
     if _check(name) in _GENERATED:
         return {}
     return dict(g1.WALKING)
+
+
+def team_law_parameters(name: str) -> dict:
+    """The symmetry-type law's parameters that robot ``name`` sets for its teams (of two and of
+    four), as ``SymmetryConfig`` field → value, merged onto the team default
+    (:meth:`CarryConfig.symmetry_for <coop_envs.controllers.carry.CarryConfig.symmetry_for>`);
+    the others keep the team default, which was sized on HRP-2. Empty for the generated
+    robots."""
+    if _check(name) in _GENERATED:
+        return {}
+    return dict(g1.TEAM_LAW)

@@ -91,6 +91,7 @@ __all__ = [
     "SOLE_SITES",
     "SOLE_SIZE",
     "STAND_POSTURE",
+    "TEAM_LAW",
     "URDF_SUBPATH",
     "VELOCITY_LIMITS",
     "WAIST_JOINTS",
@@ -354,3 +355,19 @@ SITES = (
 # 1): D = 400 (HRP-2's) 6.9 and 18.0 mm minimum ZMP margin, 100: 6.9 / 18.0, 40: 9.1 / 18.3,
 # and 16 (the 40 ms of 10×): 11.5 / 18.8 mm. docs/g1.md has the full runs.
 WALKING = {"ankle_damping": 48.0}
+
+
+# The symmetry-type law's parameters for G1 teams of two and four (SymmetryConfig fields,
+# merged onto the team default; CarryConfig.symmetry_for). HRP-2's (3e-6, 3e-6, 1e-7) m/N on
+# the raw F/T remove only the internal force below ≈ 0.5 Hz on the G1, and ten times those x, y
+# gains oscillate on the raw reading (two G1s, seed 0: peak 268 N) but not behind a 50 ms
+# low-pass; z three times HRP-2's. Four G1s take the same, without the four-HRP-2 team's ×3/×4
+# lateral raise, which puts their peak above position-only's (27.5 against 18.4 N, seed 0).
+# Two G1s, seeds 0 and 1, path started by a 1 s ramp: peak 8.2 / 7.6 N against 13.7 / 13.7 N
+# with HRP-2's gains and 16.6 / 16.4 N position-only. docs/g1.md, "The team law's gains", has
+# the sweep.
+TEAM_LAW = {
+    "force_gain": (3e-5, 3e-5, 3e-7),
+    "wrench_filter": 0.05,
+    "label_gain_scale": {},
+}
