@@ -10,6 +10,8 @@ from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test
 
 from coop_envs import carry_v1, carry_v2
+from coop_envs.controllers.carry import CarryConfig
+from coop_envs.controllers.walking import WalkingControllerConfig
 from coop_envs.envs.config import EnvConfig
 from coop_envs.envs.core import CarryCore
 from coop_envs.envs.observations import observation_size, observation_structure
@@ -70,3 +72,14 @@ def test_the_walking_parameters_come_from_the_robot_folder():
     assert core.carry_config.walking.ankle_damping == 48.0  # robot/g1/constants.WALKING
     assert core.carry_config.walking.posture_weight == 0.0  # the carrying default
     assert core.humanoid.robot.name == "g1" and core.humanoid.nq == 36
+    # a team configuration that names no walking configuration still gets the robot's (it got
+    # HRP-2's ankle damping of 400 before)
+    tuned = CarryCore(
+        EnvConfig(robot="g1", carry_config=CarryConfig(symmetry={"wrench_filter": 0.02}))
+    )
+    assert tuned.carry_config.walking.ankle_damping == 48.0
+    assert tuned.carry_config.walking.posture_weight == 0.0
+    # one that names it is used as it is
+    own = WalkingControllerConfig(ankle_damping=100.0, posture_weight=0.0)
+    mine = CarryCore(EnvConfig(robot="g1", carry_config=CarryConfig(walking=own)))
+    assert mine.carry_config.walking.ankle_damping == 100.0

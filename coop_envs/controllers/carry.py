@@ -189,10 +189,12 @@ class CarryConfig:
             (``label_gain_scale``, ``internal_setpoint``) is not merged key by key.
             ``force_control`` and ``period`` are not accepted: ``controller`` and the control
             period set them.
-        walking: each robot's walking controller. Default without the null-space posture
-            regulariser: the hand tasks fix the arms, and the regulariser's pull leaks through
-            the damped null space into the hands (measured: with weight 0.1, toward either the
-            half-sitting or the grasp posture, two robots fall within 7 s).
+        walking: each robot's walking controller; None (default): the robot's own
+            (:meth:`walking_for`), without the null-space posture regulariser: the hand tasks
+            fix the arms, and the regulariser's pull leaks through the damped null space into
+            the hands (measured: with weight 0.1, toward either the half-sitting or the grasp
+            posture, two robots fall within 7 s). A configuration given is used as it is, for
+            any robot.
         leader: index of the leader robot (leader–follower only).
         impedance: the leader's arm impedance.
         damping: the followers' arm damping.
@@ -237,9 +239,7 @@ class CarryConfig:
     radius: float = 3.0
     waypoints: tuple = ()
     symmetry: Mapping[str, Any] | None = None
-    walking: WalkingControllerConfig = field(
-        default_factory=lambda: WalkingControllerConfig(posture_weight=0.0)
-    )
+    walking: WalkingControllerConfig | None = None
     leader: int = 0
     impedance: ImpedanceConfig = field(default_factory=ImpedanceConfig)
     damping: DampingConfig = field(default_factory=DampingConfig)
@@ -280,6 +280,14 @@ class CarryConfig:
                 f"path={self.path!r} needs footsteps='planner'"
             )
         self.make_path()  # checks radius / waypoints
+
+    def walking_for(self, robot: str = "hrp2_like") -> WalkingControllerConfig:
+        """Each robot's walking controller in a team of humanoids ``robot``: :attr:`walking`
+        when given, else the robot's configuration
+        (:meth:`WalkingControllerConfig.for_robot`) without the posture regulariser."""
+        if self.walking is not None:
+            return self.walking
+        return WalkingControllerConfig.for_robot(robot, posture_weight=0.0)
 
     def symmetry_for(self, n_robots: int, robot: str = "hrp2_like") -> SymmetryConfig:
         """The symmetry-type law's configuration for a team of ``n_robots`` humanoids ``robot``:
@@ -483,7 +491,9 @@ class CarryController:
         object_mass: float,
         config: CarryConfig | None = None,
     ) -> None:
-        self.config = CarryConfig() if config is None else config
+        config = CarryConfig() if config is None else config
+        # the robots' walking configuration resolved for this team's robot
+        self.config = replace(config, walking=config.walking_for(model.robot.name))
         cfg = self.config
         feet = as_finite_array(feet_poses, (None, 2, 3), "feet_poses")
         n = feet.shape[0]

@@ -43,7 +43,6 @@ from coop_envs.controllers.carry import (
     carry_basis,
     run_rounds,
 )
-from coop_envs.controllers.walking import WalkingControllerConfig
 from coop_envs.envs.config import EnvConfig, EnvConfigError
 from coop_envs.envs.faults import SensorFaultProcess, hand_wrench_maps
 from coop_envs.envs.observations import own_labels
@@ -244,18 +243,16 @@ class CarryCore:
         self.grasp_points_planned = self._grasp_site_pos0.reshape(self.n, 2, 3).copy()
         self.headings_planned = self._scene.base_poses[:, 3].copy()
         self.data = None
-        base = (
-            config.carry_config
-            if config.carry_config is not None
-            else CarryConfig(
-                walking=WalkingControllerConfig.for_robot(config.robot, posture_weight=0.0)
-            )
-        )
-        # every law that integrates over a period runs at the environment's control period
+        base = config.carry_config if config.carry_config is not None else CarryConfig()
+        # the robot's walking configuration unless the given one names its own; every law that
+        # integrates over a period runs at the environment's control period
         periodic = {
             name: dataclasses.replace(getattr(base, name), period=config.control_period)
-            for name in ("walking", "impedance", "damping")
+            for name in ("impedance", "damping")
         }
+        periodic["walking"] = dataclasses.replace(
+            base.walking_for(config.robot), period=config.control_period
+        )
         self.carry_config = CarryConfig(
             **{
                 **base.__dict__,
