@@ -363,9 +363,9 @@ WALKING = {"ankle_damping": 48.0}
 # gains oscillate on the raw reading (two G1s, seed 0: peak 268 N) but not behind a 50 ms
 # low-pass; z three times HRP-2's. Four G1s take the same, without the four-HRP-2 team's ×3/×4
 # lateral raise, which puts their peak above position-only's (27.5 against 18.4 N, seed 0).
-# Two G1s, seeds 0 and 1, path started by a 1 s ramp: peak 8.2 / 7.6 N against 13.7 / 13.7 N
-# with HRP-2's gains and 16.6 / 16.4 N position-only. docs/g1.md, "The team law's gains", has
-# the sweep.
+# Two G1s straight, seeds 0-9, path started by a 1 s ramp: F^I peak 10.6 N mean against
+# position-only's 16.5 N (HRP-2's gains: 13.7 N on seeds 0 and 1). docs/g1.md, "The team law's
+# gains", has the sweep (run, where it set gains, at HRP-2's foot damping D = 400: 8.2 / 7.6 N).
 TEAM_LAW = {
     "force_gain": (3e-5, 3e-5, 3e-7),
     "wrench_filter": 0.05,
