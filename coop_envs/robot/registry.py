@@ -16,6 +16,7 @@ that a new robot is a folder under ``coop_envs/robot/`` and one entry here (docs
 
 from __future__ import annotations
 
+import copy
 import functools
 
 import mujoco
@@ -171,4 +172,4 @@ def team_law_parameters(name: str) -> dict:
     robots."""
     if _check(name) in _GENERATED:
         return {}
-    return dict(g1.TEAM_LAW)
+    return copy.deepcopy(g1.TEAM_LAW)  # its mappings are the caller's to keep, not shared
