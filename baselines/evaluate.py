@@ -80,6 +80,7 @@ __all__ = [
     "summary_row",
     "to_json",
     "without_series",
+    "worst_object_error",
 ]
 
 
@@ -179,6 +180,18 @@ def without_series(result: dict) -> dict:
     return {k: v for k, v in result.items() if k != "series"}
 
 
+def worst_object_error(results: list[dict]) -> float | None:
+    """The largest ``object_position_error_max_m`` of ``results`` (episode metrics); None
+    where no run lasted past the settle the metric starts from (not 0.0: no error was
+    measured, which is not a perfect carry)."""
+    errors = [
+        r["object_position_error_max_m"]
+        for r in results
+        if r["object_position_error_max_m"] is not None
+    ]
+    return max(errors) if errors else None
+
+
 def summary_row(results: list[dict]) -> dict:
     """Aggregate of one controller over seeds."""
     falls = sum(r["fell"] for r in results)
@@ -189,11 +202,6 @@ def summary_row(results: list[dict]) -> dict:
         if m["zmp_margin_min_m"] is not None
     ]
     team = [r["internal"].get("team") for r in results if r["internal"].get("team")]
-    errors = [
-        r["object_position_error_max_m"]
-        for r in results
-        if r["object_position_error_max_m"] is not None
-    ]
     return {
         "runs": len(results),
         "falls": falls,
@@ -205,9 +213,7 @@ def summary_row(results: list[dict]) -> dict:
         "internal_moment_peak_Nm_mean": (
             float(np.mean([t["peak_Nm"] for t in team])) if team else None
         ),
-        # None where no run lasted past the settle the metric starts from (not 0.0: no error
-        # was measured, which is not a perfect carry)
-        "object_position_error_max_m": max(errors) if errors else None,
+        "object_position_error_max_m": worst_object_error(results),
         "distance_carried_m_mean": float(np.mean([r["distance_carried_m"] for r in results])),
         "path_length_carried_m_mean": float(np.mean([r["path_length_carried_m"] for r in results])),
     }

@@ -63,6 +63,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from baselines.evaluate import worst_object_error
 from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.config import EnvConfigError
 from coop_envs.sensitivity import component_names
@@ -311,11 +312,6 @@ def evaluation_row(env_kwargs: dict, seeds, act, timesteps: int) -> dict:
         for m in r["robots_metrics"]
         if m["zmp_margin_min_m"] is not None
     ]
-    errors = [
-        r["object_position_error_max_m"]
-        for r in runs
-        if r["object_position_error_max_m"] is not None
-    ]
     return {
         "timesteps": int(timesteps),
         "return_mean": float(np.mean([r["return_mean"] for r in runs])),
@@ -323,8 +319,7 @@ def evaluation_row(env_kwargs: dict, seeds, act, timesteps: int) -> dict:
         "internal_force_peak_N": float(np.mean([t["peak_N"] for t in team])) if team else None,
         "spikes": float(np.mean([t["spikes"] for t in team])) if team else None,
         "zmp_margin_min_m": min(margins) if margins else None,
-        # None where no episode lasted past the settle (the metric counts from SETTLE_S on)
-        "object_position_error_max_m": max(errors) if errors else None,
+        "object_position_error_max_m": worst_object_error(runs),
     }
 
 
