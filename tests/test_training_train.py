@@ -12,10 +12,12 @@ import yaml
 from stable_baselines3 import PPO
 from tiny_training import TINY
 
+from coop_envs import carry_v2
 from coop_envs.carry_v1 import parallel_env
 from training.evaluate import load_run, policy_function, run_episode
 from training.paths import normalizer_path
 from training.train import (
+    DEFAULT_CONFIG,
     TrainArgs,
     TrainConfigError,
     load_config,
@@ -68,6 +70,7 @@ def test_resolved_config_holds_the_overrides(run):
         "internal_deadband": 5.0,
         "hand_rotation_bound": 0.0,
         "start_ramp": 1.0,
+        "version": 1,
         "n_robots": 2,
     }
     assert config["ppo"]["n_steps"] == 16 and config["ppo"]["policy_kwargs"]["net_arch"] == [16, 16]
@@ -175,7 +178,38 @@ def test_config_errors_say_what_is_valid(tmp_path):
     with pytest.raises(TrainConfigError, match=r"normalize must be a mapping with keys among"):
         load_config(path, "carry_v1", ["normalize.obsv=true"])
     entry = load_config(path, "carry_v1", ["ppo.n_steps=3", "env_kwargs.speed=0.2"])
-    assert entry["ppo"] == {"n_steps": 3} and entry["env_kwargs"] == {"speed": 0.2}
+    assert entry["ppo"] == {"n_steps": 3} and entry["env_kwargs"] == {"speed": 0.2, "version": 1}
+    with pytest.raises(TrainConfigError) as error:
+        load_config(path, "carry_v1", ["env_kwargs.version=2"])
+    assert str(error.value) == (
+        f"{path}: entry 'carry_v1' sets env_kwargs.version=2, but carry_v1 is version 1; "
+        "leave env_kwargs.version out (the env id sets it)"
+    )
+    with pytest.raises(TrainConfigError, match=r"env must be one of \['carry_v1', 'carry_v2'\]"):
+        load_config(path, "carry_v3")
+
+
+def test_the_env_id_sets_the_version_of_every_file_entry():
+    for name in ("ppo.yaml", "ppo_force_x.yaml"):
+        path = DEFAULT_CONFIG.parent / name
+        one, two = load_config(path, "carry_v1"), load_config(path, "carry_v2")
+        assert one["env_kwargs"].pop("version") == 1 and two["env_kwargs"].pop("version") == 2
+        assert one == two  # the same hyperparameters otherwise
+
+
+def test_a_carry_v2_run_trains_and_evaluates_carry_v2(tmp_path):
+    out = tmp_path / "v2"
+    overrides = (*TINY, "eval_episodes=1")
+    plain = {"progress_bar": False, "subprocess": False}
+    train(TrainArgs(env="carry_v2", timesteps=32, out=str(out), overrides=overrides, **plain))
+    model, config, normalizer = load_run(out / "model.zip")
+    assert config["env_id"] == "carry_v2" and config["env_kwargs"]["version"] == 2
+    v2 = carry_v2.parallel_env(**config["env_kwargs"])
+    assert model.observation_space.shape == v2.observation_space(v2.possible_agents[0]).shape
+    v1_size = parallel_env(n_robots=2).observation_space("humanoid_0").shape
+    assert model.observation_space.shape != v1_size  # carry_v2's observation, not carry_v1's
+    result = run_episode(config["env_kwargs"], 5, policy_function(model, normalizer))
+    assert result["decision_steps"] == config["env_kwargs"]["max_cycles"]
 
 
 def test_train_args_are_validated():
@@ -184,7 +218,7 @@ def test_train_args_are_validated():
     assert str(error.value) == "robots must be 2 or 4, got 3"
     with pytest.raises(TrainConfigError, match="timesteps must be an integer ≥ 1, got 0"):
         TrainArgs(timesteps=0)
-    with pytest.raises(TrainConfigError, match="env must be one of \\['carry_v1'\\]"):
+    with pytest.raises(TrainConfigError, match="env must be one of \\['carry_v1', 'carry_v2'\\]"):
         TrainArgs(env="walk")
     with pytest.raises(TrainConfigError, match="device must be 'auto', 'cpu' or 'cuda'"):
         TrainArgs(device="tpu")

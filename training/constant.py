@@ -4,6 +4,7 @@
 ::
 
     python -m training.constant --action AGENT:COMPONENT=VALUE [--action ...] [--robots 2]
+        [--env carry_v1|carry_v2]
         [--episodes 10] [--seed 1000] [--config training/hyperparams/ppo.yaml]
         [--set SECTION.KEY=VALUE ...] --json PATH [--table PATH]
 
@@ -15,7 +16,7 @@ robots that face each other the same push needs opposite signs, e.g. ``--action
 0:internal_force.x=-0.5 --action 1:internal_force.x=0.5``.
 
 The environment's keyword arguments are the hyperparameter file's ``env_kwargs`` for
-``carry_v1`` (``--set env_kwargs.KEY=VALUE`` overrides them, as in :mod:`training.train`), so
+``--env`` (default ``carry_v1``; ``--set env_kwargs.KEY=VALUE`` overrides them, as in :mod:`training.train`), so
 a constant is measured on the interface a policy is trained on. The table and the JSON are
 :func:`training.evaluate.compare_policies`' (the column ``residual`` is the constant).
 
@@ -36,7 +37,7 @@ import numpy as np
 from coop_envs.envs.config import ACTION_SIZE
 from training.action_map import resolve_prior
 from training.evaluate import compare_policies, write_comparison
-from training.train import DEFAULT_CONFIG, TrainConfigError, load_config
+from training.train import DEFAULT_CONFIG, ENV_IDS, TrainConfigError, load_config
 
 __all__ = ["constant_policy", "main"]
 
@@ -66,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--action", action="append", required=True, metavar="AGENT:COMPONENT=VALUE")
     parser.add_argument("--robots", type=int, default=2, choices=(2, 4))
+    parser.add_argument("--env", default="carry_v1", choices=ENV_IDS)
     parser.add_argument("--episodes", type=int, default=10)
     parser.add_argument("--seed", type=int, default=1000, help="first held-out seed")
     parser.add_argument("--config", default=str(DEFAULT_CONFIG), help="hyperparameter YAML")
@@ -77,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1:
         parser.error(f"--episodes must be ≥ 1, got {args.episodes}")
     try:
-        entry = load_config(args.config, "carry_v1", args.set)
+        entry = load_config(args.config, args.env, args.set)
     except TrainConfigError as error:
         parser.error(str(error))
     env_kwargs = {**entry["env_kwargs"], "n_robots": args.robots}

@@ -42,8 +42,8 @@ import yaml
 from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_zmp_x
 from baselines.evaluate import markdown_table, summary_row, to_json
 from baselines.video import write_video
-from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
+from coop_envs.envs.parallel_env import CarryParallelEnv
 from training.action_map import expand_actions, resolve_components, resolve_prior
 from training.paths import normalizer_path
 from training.rllib_backend import RllibPolicy
@@ -70,7 +70,8 @@ def run_episode(
     record: bool = False,
     video: str | None = None,
 ) -> dict:
-    """One episode of ``carry_v1(**env_kwargs)`` reset with ``seed``; returns the metrics of
+    """One episode of ``CarryParallelEnv(**env_kwargs)`` (``carry_v1``, or ``carry_v2`` with
+    ``version=2`` among them) reset with ``seed``; returns the metrics of
     :func:`~coop_envs.envs.episode.episode_metrics` (with ``record``, its time series) and the
     episode's ``termination_reason``, ``decision_steps``, ``return_mean`` (over agents).
 
@@ -83,7 +84,7 @@ def run_episode(
     kwargs = dict(env_kwargs)
     if video:
         kwargs["render_mode"] = "rgb_array"
-    env = parallel_env(**kwargs)
+    env = CarryParallelEnv(**kwargs)
     log = EpisodeLog(env.core)
     observations, _ = env.reset(seed=seed)
     core = env.core

@@ -1,9 +1,10 @@
-"""Train a residual policy for ``carry_v1`` with PPO and parameter sharing:
+"""Train a residual policy for ``carry_v1`` or ``carry_v2`` with PPO and parameter sharing:
 ``python -m training.train``.
 
 ::
 
-    python -m training.train --env carry_v1 --robots 2 --timesteps N --seed S --out runs/NAME
+    python -m training.train --env carry_v1|carry_v2 --robots 2 --timesteps N --seed S
+        --out runs/NAME
         [--config training/hyperparams/ppo.yaml] [--n-envs K] [--num-envs B]
         [--device auto|cpu|cuda]
         [--set ppo.n_steps=64 --set env_kwargs.max_cycles=200 ...] [--no-progress-bar]
@@ -34,7 +35,10 @@ wall time). Throughput (``throughput/env_steps_per_s`` in TensorBoard and the su
 environment steps (``n_robots`` agent steps each) per second of collection and PPO updates; the
 time of the periodic evaluations and checkpoints is reported apart (``evaluation_s``,
 ``checkpoint_s``). ``python -m training.throughput`` compares it with the batch's raw rate.
-Hyperparameters come from the YAML file keyed by env id; ``--set`` overrides any entry.
+Hyperparameters come from the YAML file keyed by env id; ``--set`` overrides any entry. The env
+id sets the environment's version (``env_kwargs.version``: 1 for ``carry_v1``, 2 for
+``carry_v2``, :data:`ENV_VERSIONS`), which the resolved ``config.yaml`` records with the other
+keyword arguments, so evaluations and ``--resume`` build the same version.
 
 ``--resume runs/NAME`` goes on with a run that was stopped or killed: from its newest complete
 checkpoint, with the run's own resolved ``config.yaml`` (not the YAML file as it is now), until
@@ -64,8 +68,8 @@ import numpy as np
 import yaml
 
 from baselines.evaluate import worst_object_error
-from coop_envs.carry_v1 import parallel_env
 from coop_envs.envs.config import EnvConfigError
+from coop_envs.envs.parallel_env import CarryParallelEnv
 from coop_envs.sensitivity import component_names
 from training import rllib_backend
 from training.action_map import resolve_components, resolve_prior
@@ -83,6 +87,7 @@ from training.paths import normalizer_path
 __all__ = [
     "BACKENDS",
     "ENV_IDS",
+    "ENV_VERSIONS",
     "TrainArgs",
     "TrainConfigError",
     "evaluation_row",
@@ -93,7 +98,9 @@ __all__ = [
 ]
 
 DEFAULT_CONFIG = Path(__file__).parent / "hyperparams" / "ppo.yaml"
-ENV_IDS = ("carry_v1",)
+ENV_VERSIONS = {"carry_v1": 1, "carry_v2": 2}
+"""Each env id's ``EnvConfig.version``."""
+ENV_IDS = tuple(ENV_VERSIONS)
 _SECTIONS = {
     "action_components",
     "action_prior",
@@ -213,7 +220,11 @@ def _apply_override(entry: dict, override: str) -> None:
 
 
 def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
-    """The hyperparameter entry of ``env_id`` in the YAML file, with ``overrides`` applied."""
+    """The hyperparameter entry of ``env_id`` in the YAML file, with ``overrides`` applied and
+    ``env_kwargs.version`` set to the env id's (:data:`ENV_VERSIONS`; a different version in
+    the file or the overrides is an error)."""
+    if env_id not in ENV_VERSIONS:
+        raise TrainConfigError(f"env must be one of {list(ENV_IDS)}, got {env_id!r}")
     path = Path(path)
     if not path.is_file():
         raise TrainConfigError(f"hyperparameter file {path} does not exist")
@@ -233,7 +244,13 @@ def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
         raise TrainConfigError(f"{path}: entry {env_id!r} needs a 'ppo' mapping")
     for override in overrides:
         _apply_override(entry, override)
-    entry.setdefault("env_kwargs", {})
+    env_kwargs = entry.setdefault("env_kwargs", {})
+    version = ENV_VERSIONS[env_id]
+    if env_kwargs.setdefault("version", version) != version:
+        raise TrainConfigError(
+            f"{path}: entry {env_id!r} sets env_kwargs.version={env_kwargs['version']!r}, but "
+            f"{env_id} is version {version}; leave env_kwargs.version out (the env id sets it)"
+        )
     entry.setdefault("n_envs", 1)
     entry.setdefault("num_envs", 1)
     entry.setdefault("checkpoint_every", 50_000)
@@ -596,7 +613,7 @@ def _check_env_kwargs(env_kwargs: dict) -> None:
     It builds the environment: some checks live in the scene, not in ``EnvConfig`` (an object
     too short for the hands, found when the scene is compiled)."""
     try:
-        parallel_env(**env_kwargs)
+        CarryParallelEnv(**env_kwargs)
     except EnvConfigError as error:
         raise TrainConfigError(f"env_kwargs: {error}") from error
 

@@ -1,6 +1,7 @@
 # PPO hyperparameters keyed by env id (python -m training.train --env ID).
 # ppo: keyword arguments of stable_baselines3.PPO (policy_kwargs.activation_fn by torch.nn name).
-# env_kwargs: keyword arguments of coop_envs.carry_v1.parallel_env (coop_envs.envs.EnvConfig);
+# env_kwargs: keyword arguments of coop_envs.carry_v1.parallel_env (coop_envs.envs.EnvConfig;
+#   the env id sets its version: carry_v1 1, carry_v2 2);
 #   --robots overrides n_robots.
 # n_envs: environment processes; num_envs: teams per process, stepped together as one batch
 #   (coop_envs.envs.batch.CarryBatch). Each team gives n_robots slots (parameter sharing), so a
@@ -17,7 +18,7 @@
 #   table of how the sections above map to RLlib). The RLlib backend reads ppo (not target_kl),
 #   num_envs (copies per env runner), normalize.obs/clip_obs (not normalize.reward: RLlib has no
 #   return normaliser), zero_init_action, the eval and checkpoint keys; not n_envs.
-carry_v1:
+carry_v1: &carry
   n_envs: 2
   num_envs: 1
   checkpoint_every: 50000
@@ -90,3 +91,6 @@ carry_v1:
     use_kl_loss: false
     kl_coeff: 0.2
     kl_target: 0.01
+# carry_v2 (a robot's honest view, coop_envs/carry_v2.py): the same entry; the env id sets
+# env_kwargs.version (training.train.ENV_VERSIONS)
+carry_v2: *carry

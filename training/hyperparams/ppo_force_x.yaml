@@ -9,7 +9,7 @@
 # SB3 only (the RLlib backend has no action_components or action_prior). Every key is
 # ppo.yaml's, whose comments say what each one does; the comments here are on what differs
 # (tests/test_training_recipes.py holds the file to ppo.yaml plus the run's overrides).
-carry_v1:
+carry_v1: &carry
   n_envs: 1
   num_envs: 1
   checkpoint_every: 10000
@@ -61,3 +61,6 @@ carry_v1:
       net_arch: {pi: [64, 64], vf: [256, 256]}
       activation_fn: Tanh
       log_std_init: -2.5
+# carry_v2 (a robot's honest view, coop_envs/carry_v2.py): the same entry; the env id sets
+# env_kwargs.version (training.train.ENV_VERSIONS)
+carry_v2: *carry
