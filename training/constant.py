@@ -16,9 +16,10 @@ robots that face each other the same push needs opposite signs, e.g. ``--action
 0:internal_force.x=-0.5 --action 1:internal_force.x=0.5``.
 
 The environment's keyword arguments are the hyperparameter file's ``env_kwargs`` for
-``--env`` (default ``carry_v1``; ``--set env_kwargs.KEY=VALUE`` overrides them, as in :mod:`training.train`), so
-a constant is measured on the interface a policy is trained on. The table and the JSON are
-:func:`training.evaluate.compare_policies`' (the column ``residual`` is the constant).
+``--env`` (default ``carry_v1``; ``--set env_kwargs.KEY=VALUE`` overrides them, as in
+:mod:`training.train`), so a constant is measured on the interface a policy is trained on. The
+table and the JSON are :func:`training.evaluate.compare_policies`' (the column ``residual`` is
+the constant).
 
 Why it exists: a constant residual is a retuned analytic controller, not a learned one. It is
 the reference that says how much of a learned residual's gain a state-independent offset
