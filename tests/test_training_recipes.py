@@ -1,5 +1,5 @@
-"""The recipe files beside ppo.yaml: each is ppo.yaml with the overrides its run used, so the
-command in docs/experiments/carry-v1-round-6.md and the file train the same thing."""
+"""The recipe files beside ppo.yaml: each is the file its runs started from with the overrides
+they used, so the commands in docs/experiments/ and the files train the same thing."""
 
 from __future__ import annotations
 
@@ -34,3 +34,31 @@ def test_the_force_x_recipe_is_ppo_yaml_with_run_i_overrides():
     command.pop("rllib")  # the recipe is SB3 only
     assert recipe == command
     EnvConfig(**recipe["env_kwargs"])  # a valid environment
+
+
+# the four-humanoid runs on carry_v2 (docs/experiments/carry-v2-four-humanoids.md): the
+# overrides of their command on ppo_force_x.yaml
+FOUR_FORCE_GAIN_OVERRIDES = [
+    "num_envs=16",
+    "ppo.n_steps=64",
+    "eval_every=50000",
+    "checkpoint_every=50000",
+    "env_kwargs.force_gain_bound=0.95",
+    "env_kwargs.internal_deadband=8.0",
+    "env_kwargs.internal_spike_weight=50.0",
+    "action_components=[internal_force.x,force_gain]",
+    "action_prior=['0:internal_force.x=-0.7','1:internal_force.x=0.7',"
+    "'2:internal_force.x=-0.7','3:internal_force.x=0.7','0:force_gain=1.0','1:force_gain=1.0',"
+    "'2:force_gain=1.0','3:force_gain=1.0']",
+]
+
+
+def test_the_four_humanoid_recipe_is_force_x_with_its_runs_overrides():
+    path = DEFAULT_CONFIG.parent / "ppo_four_force_gain.yaml"
+    recipe = load_config(path, "carry_v2")
+    command = load_config(
+        DEFAULT_CONFIG.parent / "ppo_force_x.yaml", "carry_v2", FOUR_FORCE_GAIN_OVERRIDES
+    )
+    assert recipe == command
+    assert recipe["env_kwargs"]["version"] == 2
+    EnvConfig(**recipe["env_kwargs"], n_robots=4)  # a valid environment
