@@ -3,7 +3,7 @@
 ::
 
     python -m coop_envs.soak [--steps 100000] [--robots 2 4] [--hand-scales 1 40]
-        [--teams 32] [--max-cycles 50] [--seed 0] [--json PATH]
+        [--teams 32] [--max-cycles 50] [--seed 0] [--json PATH] [--progress-every 5000]
 
 For each team size and each hand-bound scale, ``--steps`` env steps (one team's decision step
 each) of ``carry_v1``'s batch of teams (:class:`~coop_envs.envs.batch.CarryBatch`, ``--teams``
@@ -25,8 +25,12 @@ and it reports the episode ends by reason and the resident memory (RSS): its gro
 10th reset after the teams' first ones (``teams + 10``) to the last must stay within 50 MB
 when there are at least 1 000 resets.
 
+Every ``--progress-every`` env steps (0: never) a line on stderr gives the counts so far, the
+RSS, the rate and the time left at that rate, so that a run stopped before its end (a session's
+limit) still says what it saw and how far it got.
+
 A benchmark, not a unit test: with the defaults it runs for about an hour per team size on one
-core.
+core, and four humanoids at hand scale 40 (more resets) for more than two.
 ``tests/test_soak.py`` runs it with a tiny budget.
 """
 
@@ -80,14 +84,21 @@ def soak(
     max_cycles: int = 50,
     seed: int = 0,
     teams: int = 32,
+    progress_every: int = 0,
+    stream=None,
 ):
     """Run ``steps`` random-action env steps (module docstring) on a batch of ``teams`` teams
     and return the counts as a dict. One env step is one team's decision step; each team whose
-    episode ends is reset with the next seed, the others go on."""
+    episode ends is reset with the next seed, the others go on. With ``progress_every`` > 0, a
+    progress line is written to ``stream`` (default stderr) each time that many more env steps
+    are done."""
     if steps < 1 or max_cycles < 1 or teams < 1:
         raise ValueError(
             f"steps, max_cycles and teams must be ≥ 1, got {steps}, {max_cycles} and {teams}"
         )
+    if not (isinstance(progress_every, int) and progress_every >= 0):
+        raise ValueError(f"progress_every must be an integer ≥ 0, got {progress_every!r}")
+    stream = sys.stderr if stream is None else stream
     if not (math.isfinite(hand_scale) and hand_scale > 0):
         raise ValueError(f"hand_scale must be a positive number, got {hand_scale}")
     config = EnvConfig(n_robots=n_robots, max_cycles=max_cycles, **_scaled_hand_bounds(hand_scale))
@@ -125,9 +136,28 @@ def soak(
             if not np.all(np.isfinite(observations)):
                 counts["nonfinite_observations"] += 1
 
+    def report() -> None:
+        elapsed = time.perf_counter() - wall0
+        rate = done / elapsed if elapsed > 0 else float("nan")
+        ends = ", ".join(f"{k} {v}" for k, v in sorted(reasons.items())) or "none"
+        print(
+            f"soak {n_robots} robots, scale {hand_scale:g}: {done}/{steps} env steps, "
+            f"{resets} resets, exceptions {counts['exceptions']}, non-finite obs/rewards "
+            f"{counts['nonfinite_observations']}/{counts['nonfinite_rewards']}, ends without "
+            f"reason {counts['ends_without_reason']}, ends: {ends}; RSS "
+            f"{rss[-1] if rss else float('nan'):.1f} MB; {elapsed:.0f} s, {rate:.1f} env steps/s, "
+            f"≈ {(steps - done) / rate if rate > 0 else float('nan'):.0f} s left",
+            file=stream,
+            flush=True,
+        )
+
     reset(range(teams))
     done = 0
+    next_report = progress_every
     while done < steps:
+        if progress_every and done >= next_report:
+            report()
+            next_report += progress_every * ((done - next_report) // progress_every + 1)
         if not live.any():
             reset(np.flatnonzero(~live))
             continue
@@ -229,13 +259,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-cycles", type=int, default=50, help="decision steps per episode")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="PATH", help="also write the counts as JSON")
+    parser.add_argument(
+        "--progress-every",
+        type=int,
+        default=5000,
+        metavar="N",
+        help="a progress line on stderr every N env steps (0: none)",
+    )
     args = parser.parse_args(argv)
     if args.steps < 1 or args.max_cycles < 1 or args.teams < 1:
         parser.error("--steps, --teams and --max-cycles must be ≥ 1")
+    if args.progress_every < 0:
+        parser.error(f"--progress-every must be ≥ 0, got {args.progress_every}")
     if any(not (math.isfinite(k) and k > 0) for k in args.hand_scales):
         parser.error(f"--hand-scales must be positive numbers, got {args.hand_scales}")
     results = [
-        soak(n, args.steps, k, args.max_cycles, args.seed, args.teams)
+        soak(n, args.steps, k, args.max_cycles, args.seed, args.teams, args.progress_every)
         for n in args.robots
         for k in args.hand_scales
     ]

@@ -52,3 +52,17 @@ def test_soak_rejects_bad_arguments():
         soak.soak(2, steps=1, hand_scale=-1)
     with pytest.raises(SystemExit):
         soak.main(["--steps", "0"])
+
+
+def test_soak_reports_its_progress_as_it_goes():
+    import io
+
+    stream = io.StringIO()
+    result = soak.soak(2, steps=12, max_cycles=6, teams=2, progress_every=4, stream=stream)
+    lines = stream.getvalue().splitlines()
+    # after 4 and 8 of the 12 env steps (two teams step two env steps a batch step)
+    assert [line.split(": ")[1].split(" env steps")[0] for line in lines] == ["4/12", "8/12"]
+    assert all("exceptions 0" in line and "s left" in line for line in lines)
+    assert result["passed"]
+    with pytest.raises(ValueError, match="progress_every must be an integer ≥ 0"):
+        soak.soak(2, steps=1, progress_every=-1)
