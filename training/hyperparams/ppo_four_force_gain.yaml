@@ -3,7 +3,8 @@
 # measured on training seeds 0–2 (7 N on F_AB and F_CD, gains × 1.95), with the spike term's
 # dead band at 8 N and its weight at 50. Held out (seeds 1000–1009, training seed 0): −55.0 %
 # against the analytic controller, but only −2.3 % against the constant it starts from
-# (−53.9 %): it does not meet issue 30's 15 % below the best constant.
+# (−53.9 %): it does not meet issue 30's 15 % below the best constant. Under the "datasheet"
+# sensor faults both the constant and the policy are unstable (F^I ≈ 1 000 N): clean sensors only.
 #   python -m training.train --env carry_v2 --config training/hyperparams/ppo_four_force_gain.yaml \
 #       --robots 4 --timesteps 200000 --seed 0 --out runs/four_force_gain
 # SB3 only (the RLlib backend has no action_components or action_prior). Every key is
