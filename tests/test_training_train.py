@@ -187,6 +187,11 @@ def test_config_errors_say_what_is_valid(tmp_path):
     )
     with pytest.raises(TrainConfigError, match=r"env must be one of \['carry_v1', 'carry_v2'\]"):
         load_config(path, "carry_v3")
+    path.write_text("carry_v1:\n  ppo: {}\n  env_kwargs:\n")
+    assert load_config(path, "carry_v1")["env_kwargs"] == {"version": 1}  # an empty mapping
+    path.write_text("carry_v1:\n  ppo: {}\n  env_kwargs: [1]\n")
+    with pytest.raises(TrainConfigError, match="env_kwargs \\[1\\]; it must be a mapping"):
+        load_config(path, "carry_v1")
 
 
 def test_the_env_id_sets_the_version_of_every_file_entry():

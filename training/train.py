@@ -244,7 +244,12 @@ def load_config(path: str | Path, env_id: str, overrides=()) -> dict:
         raise TrainConfigError(f"{path}: entry {env_id!r} needs a 'ppo' mapping")
     for override in overrides:
         _apply_override(entry, override)
-    env_kwargs = entry.setdefault("env_kwargs", {})
+    env_kwargs = entry["env_kwargs"] = entry.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict):
+        raise TrainConfigError(
+            f"{path}: entry {env_id!r} has env_kwargs {env_kwargs!r}; it must be a mapping of "
+            "EnvConfig's keyword arguments"
+        )
     version = ENV_VERSIONS[env_id]
     if env_kwargs.setdefault("version", version) != version:
         raise TrainConfigError(
