@@ -27,6 +27,7 @@ __all__ = [
     "plot_run",
     "plot_top_view",
     "plot_zmp_x",
+    "save_figure",
     "zmp_x_figure",
 ]
 
@@ -40,8 +41,10 @@ def _between_robots_label(labels) -> str:
     return "AB" if "AB" in labels else labels[0]
 
 
-def _save(fig, path: str | Path, dpi: int = 80) -> Path:
+def save_figure(fig, path: str | Path, dpi: int = 80) -> Path:
+    """Write ``fig`` to ``path`` (its folder made if missing), close it and return the path."""
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
@@ -79,7 +82,7 @@ def internal_wrench_figure(runs: dict, label: str | None = None):
 
 def plot_internal_wrench(runs: dict, path: str | Path, label: str | None = None) -> Path:
     """Write :func:`internal_wrench_figure` to ``path``; return it."""
-    return _save(internal_wrench_figure(runs, label), path)
+    return save_figure(internal_wrench_figure(runs, label), path)
 
 
 def zmp_x_figure(runs: dict, robot: int = 0):
@@ -116,7 +119,7 @@ def zmp_x_figure(runs: dict, robot: int = 0):
 
 def plot_zmp_x(runs: dict, path: str | Path, robot: int = 0) -> Path:
     """Write :func:`zmp_x_figure` to ``path``; return it."""
-    return _save(zmp_x_figure(runs, robot), path)
+    return save_figure(zmp_x_figure(runs, robot), path)
 
 
 def object_path_figure(runs: dict):
@@ -145,7 +148,7 @@ def object_path_figure(runs: dict):
 
 def plot_object_path(runs: dict, path: str | Path) -> Path:
     """Write :func:`object_path_figure` to ``path``; return it."""
-    return _save(object_path_figure(runs), path)
+    return save_figure(object_path_figure(runs), path)
 
 
 def plot_top_view(result: dict, path: str | Path, sole=(0.23, 0.13)) -> Path:
@@ -180,7 +183,7 @@ def plot_top_view(result: dict, path: str | Path, sole=(0.23, 0.13)) -> Path:
     ax.legend(fontsize=7, loc="best")
     ax.set_title(f"{result['controller']}, {result['robots']} humanoids", fontsize=9)
     fig.tight_layout()
-    return _save(fig, path, dpi=90)
+    return save_figure(fig, path, dpi=90)
 
 
 def plot_run(result: dict, directory: str | Path) -> list[Path]:

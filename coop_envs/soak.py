@@ -157,7 +157,7 @@ def soak(
     while done < steps:
         if progress_every and done >= next_report:
             report()
-            next_report += progress_every * ((done - next_report) // progress_every + 1)
+            next_report = (done // progress_every + 1) * progress_every
         if not live.any():
             reset(np.flatnonzero(~live))
             continue

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from baselines.carry_plots import save_figure
 from baselines.evaluate import summary_row
 from training.statistics import bootstrap_interval, interquartile_mean
 
@@ -92,11 +93,7 @@ def plot_curve(curve: dict, path: str | Path, labels=None) -> Path:
     ax.tick_params(labelsize=7)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=90)
 
 
 def _peaks(results: list[dict]) -> list[float]:
@@ -125,23 +122,27 @@ def held_out_table(comparisons: list[dict], constant: dict | None = None, labels
     if constant is not None and constant["seeds"] != seeds:
         raise ValueError(f"the constant ran seeds {constant['seeds']}, the runs {seeds}")
     zero = comparisons[0]["runs"]["zero_residual"]
-    zero_iqm = interquartile_mean(_peaks(zero))
-    constant_runs = None if constant is None else constant["runs"]["residual"]
-    constant_iqm = None if constant_runs is None else interquartile_mean(_peaks(constant_runs))
+    zero_row = {**summary_row(zero), "iqm_N": interquartile_mean(_peaks(zero))}
+    constant_row = None
+    if constant is not None:
+        constant_runs = constant["runs"]["residual"]
+        constant_row = {
+            **summary_row(constant_runs),
+            "iqm_N": interquartile_mean(_peaks(constant_runs)),
+        }
     rows = []
     for k, comparison in enumerate(comparisons):
-        residual = comparison["runs"]["residual"]
-        summary = summary_row(residual)
+        summary = summary_row(comparison["runs"]["residual"])
         mean = summary["internal_force_peak_N_mean"]
         rows.append(
             {
                 "run": labels[k] if labels else f"run {k}",
                 **summary,
-                "vs_zero_pct": _change(mean, summary_row(zero)["internal_force_peak_N_mean"]),
+                "vs_zero_pct": _change(mean, zero_row["internal_force_peak_N_mean"]),
                 "vs_constant_pct": (
                     None
-                    if constant_runs is None
-                    else _change(mean, summary_row(constant_runs)["internal_force_peak_N_mean"])
+                    if constant_row is None
+                    else _change(mean, constant_row["internal_force_peak_N_mean"])
                 ),
             }
         )
@@ -149,16 +150,16 @@ def held_out_table(comparisons: list[dict], constant: dict | None = None, labels
     iqm, low, high = bootstrap_interval(pooled)
     return {
         "seeds": seeds,
-        "zero_residual": {**summary_row(zero), "iqm_N": zero_iqm},
-        "constant": (
-            None if constant_runs is None else {**summary_row(constant_runs), "iqm_N": constant_iqm}
-        ),
+        "zero_residual": zero_row,
+        "constant": constant_row,
         "runs": rows,
         "iqm_N": iqm,
         "iqm_low_N": low,
         "iqm_high_N": high,
-        "iqm_vs_zero_pct": _change(iqm, zero_iqm),
-        "iqm_vs_constant_pct": _change(iqm, constant_iqm),
+        "iqm_vs_zero_pct": _change(iqm, zero_row["iqm_N"]),
+        "iqm_vs_constant_pct": None
+        if constant_row is None
+        else _change(iqm, constant_row["iqm_N"]),
     }
 
 

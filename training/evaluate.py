@@ -39,7 +39,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from baselines.carry_plots import plot_internal_wrench, plot_object_path, plot_zmp_x
+from baselines.carry_plots import (
+    plot_internal_wrench,
+    plot_object_path,
+    plot_zmp_x,
+    save_figure,
+)
 from baselines.evaluate import markdown_table, summary_row, to_json
 from baselines.video import write_video
 from coop_envs.envs.episode import EpisodeLog, episode_metrics
@@ -301,10 +306,7 @@ def plot(comparison: dict, directory: str | Path) -> list[Path]:
         ax.set_title(title, fontsize=9)
         ax.tick_params(axis="x", labelsize=7)
     fig.tight_layout()
-    path = directory / "summary.png"
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return [*paths, path]
+    return [*paths, save_figure(fig, directory / "summary.png")]
 
 
 _CURVE_KEYS = (
@@ -337,11 +339,7 @@ def plot_learning_curve(evaluations: list[dict], path: str | Path) -> Path:
         ax.tick_params(labelsize=7)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:
