@@ -65,6 +65,8 @@ def unchecked(cls, **values):
     known = _DEFAULTS.get(cls)
     if known is None:
         fields = dataclasses.fields(cls)
+        if hasattr(cls, "__slots__"):
+            raise TypeError(f"unchecked needs a dataclass with an instance __dict__, not {cls}")
         known = _DEFAULTS[cls] = (
             {f.name: f.default for f in fields if f.default is not dataclasses.MISSING},
             frozenset(f.name for f in fields),
@@ -73,9 +75,8 @@ def unchecked(cls, **values):
     if not names.issuperset(values):
         raise TypeError(f"{cls.__name__} has no field {sorted(set(values) - names)}")
     instance = object.__new__(cls)
-    setter = object.__setattr__
-    for name, value in defaults.items():
-        setter(instance, name, value)
-    for name, value in values.items():
-        setter(instance, name, value)
+    # a frozen dataclass only blocks __setattr__: its fields live in the instance __dict__
+    fields = instance.__dict__
+    fields.update(defaults)
+    fields.update(values)
     return instance

@@ -31,9 +31,11 @@ controllers start; an episode that ends is reset, the reset not timed) and print
 
 ``--against REF`` measures a git commit of this repository side by side with the working tree,
 in one run: REF is exported (``git archive``) into a temporary folder, and both versions run
-this benchmark in fresh subprocesses, alternating, ``--repeats`` times; the table gives each
-side's median env steps/s and the median of the per-repeat ratios. On a shared, noisy machine
-only such ratios are comparable.
+this benchmark in fresh subprocesses, alternating, ``--repeats`` times, for every ``--robots``
+and ``--teams`` (B > 1 needs a REF that has ``--teams``); the table gives each side's median
+env steps/s, the median of the per-repeat ratios and each repeat's ratio, and the median ratio
+of env steps per CPU-second (less moved by other processes on the machine than wall time). On a
+shared, noisy machine only such ratios are comparable.
 """
 
 from __future__ import annotations
@@ -266,41 +268,66 @@ def _export(ref: str, folder: Path) -> Path:
     return tree
 
 
-def _run_side(tree: Path, robots: list[int], steps: int, seed: int, out: Path) -> list[dict]:
+def _run_side(
+    tree: Path, robots: list[int], steps: int, seed: int, out: Path, teams: list[int]
+) -> list[dict]:
     """This benchmark of the package in ``tree``, in a fresh interpreter."""
     env = {**os.environ, "PYTHONPATH": str(tree)}
     command = [sys.executable, "-m", "coop_envs.bench", "--steps", str(steps), "--seed", str(seed)]
     command += ["--robots", *map(str, robots), "--json", str(out)]
+    if teams != [1]:  # commits before the batch had no --teams
+        command += ["--teams", *map(str, teams)]
     done = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True)
     if done.returncode != 0:
         raise SystemExit(f"benchmark of {tree} failed:\n{done.stderr[-2000:]}")
     return json.loads(out.read_text())
 
 
-def against(ref: str, robots: list[int], steps: int, seed: int = 0, repeats: int = 3) -> dict:
-    """Env steps/s of commit ``ref`` and of the working tree, alternating (module docstring)."""
+def against(
+    ref: str,
+    robots: list[int],
+    steps: int,
+    seed: int = 0,
+    repeats: int = 3,
+    teams: list[int] | None = None,
+) -> dict:
+    """Env steps/s of commit ``ref`` and of the working tree, alternating (module docstring),
+    for each team size n and batch size B (``teams``, default [1]); the rows are keyed
+    ``"n"`` for B = 1 and ``"n×B"`` otherwise."""
+    teams = [1] if teams is None else list(teams)
     here = Path(__file__).resolve().parents[1]
-    rows: dict[int, dict[str, list[float]]] = {n: {"ref": [], "new": []} for n in robots}
+    keys = {(n, b): str(n) if b == 1 else f"{n}×{b}" for n in robots for b in teams}
+    rows: dict[str, dict[str, list[float]]] = {
+        k: {"ref": [], "new": [], "ref_cpu": [], "new_cpu": []} for k in keys.values()
+    }
     with tempfile.TemporaryDirectory(prefix="coop-envs-bench-") as tmp:
         folder = Path(tmp)
         tree = _export(ref, folder)
         for _ in range(repeats):
             for side, path in (("ref", tree), ("new", here)):
-                for result in _run_side(path, robots, steps, seed, folder / f"{side}.json"):
-                    rows[result["robots"]][side].append(result["steps_per_s"])
+                out = folder / f"{side}.json"
+                for result in _run_side(path, robots, steps, seed, out, teams):
+                    key = keys[(result["robots"], result.get("teams", 1))]
+                    rows[key][side].append(result["steps_per_s"])
+                    rows[key][f"{side}_cpu"].append(result["steps_per_cpu_s"])
     return {
         "ref": ref,
         "repeats": repeats,
         "steps": steps,
         "robots": {
-            str(n): {
+            key: {
                 "ref_steps_per_s": v["ref"],
                 "new_steps_per_s": v["new"],
                 "ratio_median": statistics.median(
                     b / a for a, b in zip(v["ref"], v["new"], strict=True)
                 ),
+                "ref_steps_per_cpu_s": v["ref_cpu"],
+                "new_steps_per_cpu_s": v["new_cpu"],
+                "cpu_ratio_median": statistics.median(
+                    b / a for a, b in zip(v["ref_cpu"], v["new_cpu"], strict=True)
+                ),
             }
-            for n, v in rows.items()
+            for key, v in rows.items()
         },
     }
 
@@ -310,13 +337,18 @@ def _against_table(result: dict) -> str:
         f"against {result['ref']} ({result['repeats']} alternating repeats of "
         f"{result['steps']} steps)",
         "",
-        "| robots | ref steps/s (median) | this tree steps/s (median) | ratio (median) |",
-        "|---|---|---|---|",
+        "| robots (× teams B) | ref steps/s (median) | this tree steps/s (median) | "
+        "ratio (median) | ratio per repeat | CPU-time ratio (median) |",
+        "|---|---|---|---|---|---|",
     ]
     for n, r in result["robots"].items():
+        ratios = " / ".join(
+            f"{b / a:.2f}" for a, b in zip(r["ref_steps_per_s"], r["new_steps_per_s"], strict=True)
+        )
         lines.append(
             f"| {n} | {statistics.median(r['ref_steps_per_s']):.1f} | "
-            f"{statistics.median(r['new_steps_per_s']):.1f} | {r['ratio_median']:.2f} |"
+            f"{statistics.median(r['new_steps_per_s']):.1f} | {r['ratio_median']:.2f} | "
+            f"{ratios} | {r['cpu_ratio_median']:.2f} |"
         )
     return "\n".join(lines)
 
@@ -346,7 +378,7 @@ def main(argv: list[str] | None = None) -> int:
     if min(args.teams) < 1 or args.threads < 1:
         parser.error(f"--teams and --threads must be ≥ 1, got {args.teams} and {args.threads}")
     if args.against:
-        result = against(args.against, args.robots, args.steps, args.seed, args.repeats)
+        result = against(args.against, args.robots, args.steps, args.seed, args.repeats, args.teams)
         print(_against_table(result))
     else:
         result = [

@@ -208,6 +208,8 @@ def so3_log_many(rotations) -> np.ndarray:
     theta = np.arctan2(norm_t, trace_minus_one)
     small = theta < _SMALL_ANGLE
     regular = ~small & (theta < np.pi - _NEAR_PI)
+    if regular.all():  # the usual case, without the masked copies (the same operations)
+        return theta[:, None] * t / norm_t[:, None]
     result = np.empty_like(t)
     result[small] = t[small] * (0.5 + theta[small, None] ** 2 / 12.0)
     result[regular] = theta[regular, None] * t[regular] / norm_t[regular, None]

@@ -66,3 +66,38 @@ def test_cli_prints_the_tables(capsys, tmp_path):
     assert out.read_text().startswith("[")
     with pytest.raises(SystemExit):
         bench.main(["--steps", "0"])
+
+
+def test_against_pairs_each_team_size_and_batch_side_by_side(monkeypatch, tmp_path):
+    """--against with --teams: every (n, B) row holds each side's figure of every repeat, in
+    order, and the ratio is this tree's over the reference's (the subprocesses faked)."""
+    runs = []
+
+    def fake_run_side(tree, robots, steps, seed, out, teams):
+        side = "ref" if tree == tmp_path else "new"
+        runs.append((side, tuple(teams)))
+        scale = 2.0 if side == "new" else 1.0
+        return [
+            {
+                "robots": n,
+                "teams": b,
+                "steps_per_s": scale * (10 * n + b + len(runs)),
+                "steps_per_cpu_s": scale * (10 * n + b + len(runs)) + 1.0,
+            }
+            for n in robots
+            for b in teams
+        ]
+
+    monkeypatch.setattr(bench, "_export", lambda ref, folder: tmp_path)
+    monkeypatch.setattr(bench, "_run_side", fake_run_side)
+    result = bench.against("HEAD", [2, 4], steps=3, repeats=2, teams=[1, 32])
+    assert runs == [("ref", (1, 32)), ("new", (1, 32))] * 2
+    assert set(result["robots"]) == {"2", "2×32", "4", "4×32"}
+    row = result["robots"]["4×32"]
+    assert row["ref_steps_per_s"] == [40 + 32 + 1, 40 + 32 + 3]
+    assert row["new_steps_per_s"] == [2 * (40 + 32 + 2), 2 * (40 + 32 + 4)]
+    expected = np.median([2 * 74 / 73, 2 * 76 / 75])
+    assert row["ratio_median"] == pytest.approx(expected)
+    assert row["cpu_ratio_median"] == pytest.approx(np.median([149 / 74, 153 / 76]))
+    table = bench._against_table(result)
+    assert "| 4×32 |" in table and f"{2 * 74 / 73:.2f} / {2 * 76 / 75:.2f}" in table

@@ -47,13 +47,8 @@ def hand_wrench_world(hand_rotations, hand_wrenches) -> np.ndarray:
 def rotate_wrenches(rotations, wrenches) -> np.ndarray:
     """:func:`hand_wrench_world` unchecked (the control loop's own arrays): (n, 6) wrenches
     turned by (n, 3, 3) rotations, force and moment alike."""
-    return np.concatenate(
-        [
-            np.einsum("nij,nj->ni", rotations, wrenches[:, :3]),
-            np.einsum("nij,nj->ni", rotations, wrenches[:, 3:]),
-        ],
-        axis=1,
-    )
+    n = len(wrenches)
+    return np.einsum("nij,nkj->nki", rotations, wrenches.reshape(n, 2, 3)).reshape(n, 6)
 
 
 class HandOffsets(NamedTuple):

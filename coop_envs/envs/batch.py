@@ -43,7 +43,7 @@ from coop_envs.envs.observations import (
 )
 from coop_envs.envs.rewards import RewardInput, team_reward_terms, terms_of
 from coop_envs.envs.state import StateExtras, state_size, team_state
-from coop_envs.envs.termination import episode_end
+from coop_envs.envs.termination import episode_end, episode_ends
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.physics import BatchPhysics
 
@@ -299,7 +299,8 @@ class CarryBatch:
             advance_teams([cores[q] for q in live], self._physics)
             still = []
             concluded = conclude_teams([cores[q] for q in live])
-            for q, record in zip(live, concluded, strict=True):
+            ends = episode_ends(concluded, cfg)
+            for q, record, end in zip(live, concluded, ends, strict=True):
                 records[q].append(record)
                 if record.unstable is None:  # footsteps were planned: a new average begins
                     b = teams[q]
@@ -307,7 +308,7 @@ class CarryBatch:
                         if walking.footsteps_planned:
                             self._footstep_sum[b, i] = scaled[q, i, feet]
                             self._footstep_count[b, i] = 1
-                if episode_end(record, cfg) is None:
+                if end is None:
                     still.append(q)
             live = still
             if not live:

@@ -501,13 +501,16 @@ class CarryCore:
         prof["controller"] += own
         for o in outputs:
             timings = o.diagnostics.timings
-            for name in ("estimation", "planner", "preview", "ik", "dynamics", "feedback"):
-                prof[name] += 1e-6 * getattr(timings, name)
-        for i, output in enumerate(outputs):
-            index = self.scene.robots[i]
-            data.ctrl[index.position_actuators] = output.q_des
-            data.ctrl[index.velocity_actuators] = output.qdot_des
-            data.ctrl[index.torque_actuators] = output.tau_ff
+            prof["estimation"] += 1e-6 * timings.estimation
+            prof["planner"] += 1e-6 * timings.planner
+            prof["preview"] += 1e-6 * timings.preview
+            prof["ik"] += 1e-6 * timings.ik
+            prof["dynamics"] += 1e-6 * timings.dynamics
+            prof["feedback"] += 1e-6 * timings.feedback
+        scene = self.scene  # every robot's drives in one write each: (n, joints) indices
+        data.ctrl[scene.position_actuators] = [o.q_des for o in outputs]
+        data.ctrl[scene.velocity_actuators] = [o.qdot_des for o in outputs]
+        data.ctrl[scene.torque_actuators] = [o.tau_ff for o in outputs]
         t = self.period_index * self.config.control_period
         data.xfrc_applied[self.object_body, :3] = self.push if self.push_on(t) else 0.0
 
@@ -622,6 +625,8 @@ class CarryCore:
         fraction on every label that involves its hands, averaged likewise. All-zero blocks
         give None, so a zero action is the analytic controller bit for bit."""
         n = self.n
+        if not scaled.any():  # the analytic controller: nothing to turn or average
+            return TeamResidual(None, None, None, None)
         c, s = np.cos(yaws), np.sin(yaws)
         rotations = np.zeros((n, 3, 3))
         rotations[:, 0, 0], rotations[:, 0, 1] = c, -s

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["episode_end", "termination_reason"]
+__all__ = ["episode_end", "episode_ends", "termination_reason"]
 
 
 def termination_reason(
@@ -46,3 +46,35 @@ def episode_end(record, config) -> str | None:
     (:class:`~coop_envs.envs.config.EnvConfig`) for its version."""
     moment = config.max_internal_moment if config.version >= 2 else None
     return termination_reason(record, config.max_internal_force, moment)
+
+
+def episode_ends(records, config) -> list[str | None]:
+    """:func:`episode_end` of many records of one configuration (the teams of a batch after a
+    period), in their order. The stable records are checked in one array pass; the reason is
+    built by :func:`episode_end` only for a record that the pass flags (or that is
+    unstable), so the result is the same as one :func:`episode_end` per record."""
+    out: list[str | None] = [None] * len(records)
+    stable = []
+    for i, record in enumerate(records):
+        if record.unstable is None:
+            stable.append(i)
+        else:
+            out[i] = episode_end(record, config)
+    if not stable:
+        return out
+    internal = np.array([records[i].internal for i in stable])  # (k, 6L)
+    soles = np.array([records[i].soles for i in stable]).reshape(len(stable), -1)
+    fell = np.array([records[i].fell for i in stable])  # (k, n)
+    wrenches = internal.reshape(len(stable), -1, 6)
+    flagged = (
+        ~np.isfinite(internal).all(axis=1)
+        | ~np.isfinite(soles).all(axis=1)
+        | fell.any(axis=1)
+        | (np.linalg.norm(wrenches[..., :3], axis=2) > config.max_internal_force).any(axis=1)
+    )
+    if config.version >= 2:
+        moment = np.linalg.norm(wrenches[..., 3:], axis=2)
+        flagged |= (moment > config.max_internal_moment).any(axis=1)
+    for j in np.flatnonzero(flagged).tolist():
+        out[stable[j]] = episode_end(records[stable[j]], config)
+    return out

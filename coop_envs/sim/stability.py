@@ -20,12 +20,16 @@ INSTABILITY_WARNINGS = (
 )
 
 
+_WARNING_INDEX = np.array([int(w) for w in INSTABILITY_WARNINGS])
+
+
 def unstable_reason(data: mujoco.MjData) -> str | None:
     """Why the physics is no longer trustworthy, or None: NaN/inf in qpos or qacc, or a MuJoCo
     bad-qacc/qpos/qvel/ctrl warning."""
-    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qacc))):
+    if not (np.isfinite(data.qpos).all() and np.isfinite(data.qacc).all()):
         return "NaN or inf in qpos/qacc"
-    for warning in INSTABILITY_WARNINGS:
-        if data.warning[warning].number > 0:
-            return f"MuJoCo warning {warning.name}"
+    if data.warning.number[_WARNING_INDEX].any():  # every period: one check for the four
+        for warning in INSTABILITY_WARNINGS:
+            if data.warning[warning].number > 0:
+                return f"MuJoCo warning {warning.name}"
     return None
