@@ -9,7 +9,14 @@ import pytest
 import yaml
 
 from baselines.evaluate import run_carry
-from training.evaluate import compare_policies, load_run, main, plot_learning_curve, run_episode
+from training.evaluate import (
+    compare_policies,
+    load_run,
+    main,
+    plot_learning_curve,
+    run_episode,
+    with_env_overrides,
+)
 from training.train import TrainArgs, train
 
 # 0.5 s: the reset's 0.3 s settle (60 control periods), then 10 decisions of 4 periods each
@@ -131,3 +138,35 @@ def test_learning_curve_needs_evaluations(tmp_path):
         {"timesteps": 10, "return_mean": 2.0, "internal_force_peak_N": None},
     ]
     assert plot_learning_curve(rows, tmp_path / "c.png").stat().st_size > 0
+
+
+def test_set_evaluates_under_other_conditions_and_records_them(model_path, tmp_path):
+    """``--set env_kwargs.sensor_faults=datasheet`` runs both policies with the faults (the
+    episode differs from the clean one) and the JSON says so."""
+    clean, faulty = tmp_path / "clean.json", tmp_path / "faulty.json"
+    argv = ["--model", str(model_path), "--episodes", "1", "--seed", "3", "--max-cycles", "10"]
+    assert main([*argv, "--json", str(clean)]) == 0
+    assert main([*argv, "--json", str(faulty), "--set", "env_kwargs.sensor_faults=datasheet"]) == 0
+    clean, faulty = json.loads(clean.read_text()), json.loads(faulty.read_text())
+    assert "env_kwargs" not in clean
+    assert faulty["env_kwargs"]["sensor_faults"] == "datasheet"
+    assert faulty["env_kwargs"]["max_cycles"] == 10
+    peak = [r["runs"]["zero_residual"][0]["internal"]["team"]["peak_N"] for r in (clean, faulty)]
+    assert peak[0] != peak[1]
+
+
+def test_set_refuses_what_the_policy_cannot_take():
+    kwargs = {"n_robots": 2, "version": 1, "max_cycles": 10}
+    assert with_env_overrides(kwargs, ["env_kwargs.push_force=0"])["push_force"] == 0
+    assert with_env_overrides(kwargs, ["env_kwargs.n_robots=2"]) == kwargs
+    assert kwargs == {"n_robots": 2, "version": 1, "max_cycles": 10}  # not changed in place
+    with pytest.raises(ValueError, match=r"trained with version=1, which fixes its spaces"):
+        with_env_overrides(kwargs, ["env_kwargs.version=2"])
+    with pytest.raises(ValueError, match=r"trained with n_robots=2"):
+        with_env_overrides(kwargs, ["env_kwargs.n_robots=4"])
+    with pytest.raises(ValueError, match=r"must read env_kwargs\.KEY=VALUE"):
+        with_env_overrides(kwargs, ["ppo.n_steps=8"])
+    with pytest.raises(ValueError, match=r"must read env_kwargs\.KEY=VALUE"):
+        with_env_overrides(kwargs, ["env_kwargs.max_cycles"])
+    with pytest.raises(ValueError, match=r"the environment rejects"):
+        with_env_overrides(kwargs, ["env_kwargs.sensor_faults=bogus"])

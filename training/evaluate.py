@@ -5,7 +5,13 @@ seeds: ``python -m training.evaluate``.
 
     python -m training.evaluate --model runs/NAME/model.zip --episodes 10 --seed S --json PATH
         [--plot DIR] [--video PATH] [--table PATH] [--max-cycles N]
+        [--set env_kwargs.KEY=VALUE ...]
     python -m training.evaluate --model runs/NAME ...
+
+``--set env_kwargs.KEY=VALUE`` evaluates both policies under other conditions than the run
+trained on, e.g. ``--set env_kwargs.sensor_faults=datasheet`` (the value is read as YAML);
+the JSON then records the environment's keyword arguments. The version, the number of robots
+and the robot cannot change: they fix the policy's spaces.
 
 ``--model`` is a run directory of either backend of :mod:`training.train` (its final model:
 SB3's ``model.zip``, RLlib's ``model/``), an SB3 ``.zip`` (a checkpoint or ``best_model.zip``)
@@ -61,6 +67,7 @@ __all__ = [
     "main",
     "plot_learning_curve",
     "run_episode",
+    "with_env_overrides",
     "write_comparison",
 ]
 
@@ -357,6 +364,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--video", metavar="PATH", help="video of the policy's first episode")
     parser.add_argument("--max-cycles", type=int, help="override the episode length")
     parser.add_argument("--spike-threshold", type=float, default=50.0, help="[N]")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="env_kwargs.KEY=VALUE",
+        help="evaluate with this environment keyword argument changed (YAML value)",
+    )
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes must be ≥ 1, got {args.episodes}")
@@ -367,6 +381,10 @@ def main(argv: list[str] | None = None) -> int:
     env_kwargs = dict(config["env_kwargs"])
     if args.max_cycles is not None:
         env_kwargs["max_cycles"] = args.max_cycles
+    try:
+        env_kwargs = with_env_overrides(env_kwargs, args.set)
+    except ValueError as error:
+        parser.error(str(error))
     seeds = range(args.seed, args.seed + args.episodes)
     comparison = compare_policies(
         act, env_kwargs, seeds, args.spike_threshold, record_first=bool(args.plot)
@@ -382,8 +400,42 @@ def main(argv: list[str] | None = None) -> int:
             plot_learning_curve(evaluations, Path(args.plot) / "learning.png")
     if args.video:
         run_episode(env_kwargs, seeds[0], act, args.spike_threshold, video=args.video)
+    if args.set:
+        comparison = {**comparison, "env_kwargs": env_kwargs}
     write_comparison(comparison, args.json, args.table)
     return 0
+
+
+_FIXED_BY_THE_POLICY = ("version", "n_robots", "robot")
+
+
+def with_env_overrides(env_kwargs: dict, overrides) -> dict:
+    """``env_kwargs`` with each ``env_kwargs.KEY=VALUE`` of ``overrides`` applied (VALUE read as
+    YAML), as a new dict. The keys that fix a policy's spaces (``version``, ``n_robots``,
+    ``robot``) may not change; an invalid value fails here, with the environment's message."""
+    out = dict(env_kwargs)
+    for override in overrides:
+        key, sep, text = override.partition("=")
+        section, dot, name = key.partition(".")
+        if not sep or section != "env_kwargs" or not dot or not name or "." in name:
+            raise ValueError(
+                f"--set {override!r} must read env_kwargs.KEY=VALUE, e.g. "
+                "env_kwargs.sensor_faults=datasheet"
+            )
+        value = yaml.safe_load(text)
+        if name in _FIXED_BY_THE_POLICY and value != env_kwargs.get(name):
+            raise ValueError(
+                f"--set {override!r}: the policy was trained with {name}="
+                f"{env_kwargs.get(name)!r}, which fixes its spaces; it cannot change"
+            )
+        out[name] = value
+    try:
+        CarryParallelEnv(**out)
+    except ValueError as error:
+        raise ValueError(
+            f"--set: the environment rejects these keyword arguments: {error}"
+        ) from error
+    return out
 
 
 def write_comparison(comparison: dict, json_path: str | Path, table_path=None) -> str:
