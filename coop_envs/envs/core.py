@@ -507,10 +507,11 @@ class CarryCore:
             prof["ik"] += 1e-6 * timings.ik
             prof["dynamics"] += 1e-6 * timings.dynamics
             prof["feedback"] += 1e-6 * timings.feedback
-        scene = self.scene  # every robot's drives in one write each: (n, joints) indices
-        data.ctrl[scene.position_actuators] = [o.q_des for o in outputs]
-        data.ctrl[scene.velocity_actuators] = [o.qdot_des for o in outputs]
-        data.ctrl[scene.torque_actuators] = [o.tau_ff for o in outputs]
+        for i, output in enumerate(outputs):  # per robot: cheaper than stacking them first
+            index = self.scene.robots[i]
+            data.ctrl[index.position_actuators] = output.q_des
+            data.ctrl[index.velocity_actuators] = output.qdot_des
+            data.ctrl[index.torque_actuators] = output.tau_ff
         t = self.period_index * self.config.control_period
         data.xfrc_applied[self.object_body, :3] = self.push if self.push_on(t) else 0.0
 
