@@ -163,3 +163,60 @@ def test_a_batch_solves_every_teams_law_and_ik_together_bit_for_bit(n_robots):
             alone = single.step(actions[b : b + 1])
             np.testing.assert_array_equal(together.observations[b], alone.observations[0])
             np.testing.assert_array_equal(together.rewards[b], alone.rewards[0])
+
+
+def test_episode_max_spike_term_sums_to_the_episodes_largest_error():
+    """internal_spike_mode "episode_max" on a real episode (carry_v2, a residual that moves the
+    force): each agent's spike terms sum to −w·((1 − β)·g(own maximum) + β·g(team maximum)),
+    g of the episode's largest per-period error after the settle, read by a period hook; the
+    state ends with that running maximum, and a snapshot taken mid-episode continues bit for
+    bit in another batch."""
+    cfg = EnvConfig(
+        version=2,
+        decision_period=0.01,
+        max_cycles=12,
+        internal_spike_mode="episode_max",
+        internal_deadband=2.0,
+        internal_scale=1.0,
+        internal_spike_power=2.0,
+        internal_spike_weight=3.0,
+        team_ratio=0.25,
+    )
+    batch = CarryBatch(cfg, 1)
+    errors = []
+
+    def hook(core, record):
+        errors.append(np.linalg.norm(record.internal_error.reshape(-1, 6)[:, :3], axis=1))
+
+    batch.reset(seeds=[4])
+    batch.cores[0].add_period_hook(hook)
+    actions = np.zeros((1, 2, ACTION_SIZE))
+    actions[0, :, 15] = [-0.6, 0.6]  # the internal-force setpoint along x
+    spikes, snapshot, after = [], None, []
+    for step in range(cfg.max_cycles):
+        if step == 5:
+            snapshot = batch.snapshot(0)
+        out = batch.step(actions)
+        spikes.append(out.terms["internal_spike"][0])
+        if step >= 5:
+            after.append(out.rewards[0].copy())
+    assert out.truncated[0]
+    maximum = np.max(errors, axis=0)  # (L,) per label, over the episode's periods
+    g = np.maximum(maximum - 2.0, 0.0) ** 2
+    own = batch.cores[0].own_labels
+    expected = -3.0 * (0.75 * g[own].max(axis=1) + 0.25 * g.max())
+    assert g.max() > 0.0  # the episode did exceed the dead band
+    np.testing.assert_allclose(np.sum(spikes, axis=0), expected, rtol=1e-12)
+    # the state's last L entries are that maximum
+    state = batch.state(0)
+    assert len(state) == batch.state_size
+    np.testing.assert_array_equal(state[-len(maximum) :], maximum)
+    # the running maximum travels with a snapshot
+    other = CarryBatch(cfg, 1)
+    other.reset(seeds=[9])
+    other.restore(0, snapshot)
+    again = [other.step(actions).rewards[0] for _ in range(len(after))]
+    np.testing.assert_array_equal(np.array(again), np.array(after))
+    # the per-step mode's state has no such entry
+    plain = CarryBatch(EnvConfig(version=2, decision_period=0.01, max_cycles=12), 1)
+    assert plain.state_size == batch.state_size - len(maximum)

@@ -128,3 +128,46 @@ def test_the_moment_term_of_carry_v2():
     assert tuple(v1) == R.TERMS
     with pytest.raises(ValueError, match=r"needs RewardInput\.moment_error"):
         R.reward_terms(x._replace(moment_error=None), cfg, own)
+
+
+def test_episode_max_charges_only_a_new_maximum():
+    """internal_spike_mode "episode_max": a step below the episode's running maximum costs
+    nothing, a new maximum costs the rise of g = ((e − d)⁺/s)^p, individual over the robot's
+    own labels and team over all."""
+    cfg = EnvConfig(
+        internal_spike_mode="episode_max",
+        internal_spike_power=2.0,
+        internal_scale=10.0,
+        internal_deadband=20.0,
+        team_ratio=0.5,
+    )
+    own = np.array([[0, 2], [1, 2]])
+
+    def spike(before, step):
+        x = R.RewardInput(
+            position_error=0.0,
+            force_error=np.vstack([np.zeros(3), step]),
+            margins=np.full((len(step), 2), 0.03),
+            fell=np.array([False, False]),
+            actions=np.zeros((2, 22)),
+            force_error_max=np.array(before, dtype=float),
+        )
+        return R.reward_terms(x, cfg, own)["internal_spike"]
+
+    # labels F12, F34, FAB: the running maxima 40, 25, 30 N: g = 4, 0.25, 1
+    before = [40.0, 25.0, 30.0]
+    np.testing.assert_array_equal(spike(before, np.array([[35.0, 20.0, 10.0]])), [0.0, 0.0])
+    # F34 rises to 40 N (g 4): robot 1's own worst goes from 1 to 4; the team's stays 4
+    np.testing.assert_allclose(spike(before, np.array([[0.0, 40.0, 0.0]])), [0.0, -1.5])
+    # FAB rises to 50 N (g 9), the maximum of this step's two periods: both robots' own and
+    # the team's worst go to 9
+    step = np.array([[0.0, 0.0, 50.0], [0.0, 0.0, 45.0]])
+    np.testing.assert_allclose(spike(before, step), [-5.0, -6.5])
+    with pytest.raises(ValueError, match=r"needs RewardInput\.force_error_max"):
+        R.reward_terms(
+            R.RewardInput(0.0, np.zeros((2, 3)), np.zeros((1, 2)), np.zeros(2, bool), None),
+            cfg,
+            own,
+        )
+    with pytest.raises(ValueError, match=r"internal_spike_mode must be one of \['step', "):
+        EnvConfig(internal_spike_mode="max")

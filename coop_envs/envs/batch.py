@@ -172,6 +172,8 @@ class TeamSnapshot(NamedTuple):
     footstep_count: np.ndarray  # (n,) decisions in that sum
     last_action: np.ndarray | None = None  # (n, 22) the last decision's clipped unit actions
     # (what carry_v2 observes); None in a snapshot that predates it: zeros
+    force_error_max: np.ndarray | None = None  # (L,) each label's largest force error in the
+    # episode so far (the "episode_max" spike term's memory); None in an older snapshot: zeros
 
 
 def _ended(record, config: EnvConfig) -> bool:
@@ -215,6 +217,8 @@ class CarryBatch:
         self._previous = np.zeros((B, n, ACTION_SIZE))
         self._last_action = np.zeros((B, n, ACTION_SIZE))  # clipped unit actions
         self._force_error_last: list[np.ndarray | None] = [None] * B
+        # each label's largest ‖f^I − f^I,des‖ since the episode started (after the settle)
+        self._force_error_max = np.zeros((B, self.cores[0].n_internal // 6))
         self._roles = np.zeros((B, n, 4))
         self._footstep_sum = np.zeros((B, n, 3))
         self._footstep_count = np.zeros((B, n))
@@ -241,6 +245,7 @@ class CarryBatch:
             self._previous[b] = 0.0
             self._last_action[b] = 0.0
             self._force_error_last[b] = None
+            self._force_error_max[b] = 0.0
             self._footstep_sum[b] = 0.0
             self._footstep_count[b] = 0
             self._roles[b] = agent_roles(core) if self.config.version == 1 else planned_roles(core)
@@ -396,6 +401,8 @@ class CarryBatch:
         last_error = self._force_error_last[b]
         previous = force_error[:1] if last_error is None else last_error
         self._force_error_last[b] = force_error[-1:]
+        running_max = self._force_error_max[b].copy()  # before this step
+        np.maximum(self._force_error_max[b], force_error.max(axis=0), out=self._force_error_max[b])
         core, last = self.cores[b], records[-1]
         position_error = (
             float(np.linalg.norm(core.data.xpos[core.object_body] - last.object_reference))
@@ -409,6 +416,7 @@ class CarryBatch:
             fell=last.fell,
             actions=clipped,
             moment_error=moment_error,
+            force_error_max=running_max,
         )
 
     def _end_of_step(self, q: int, b: int, last, force_error: np.ndarray, out: BatchStep) -> None:
@@ -448,13 +456,16 @@ class CarryBatch:
             self._footstep_count[b],
             None if last is None else last[0],
             self._last_action[b],
+            self._force_error_max[b] if self.config.internal_spike_mode == "episode_max" else None,
         )
         return team_state(self.cores[b], self._previous[b], extras)
 
     @property
     def state_size(self) -> int:
         core = self.cores[0]
-        return state_size(self.n, core.nq, core.nv, self.config.version)
+        cfg = self.config
+        spike_memory = cfg.version >= 2 and cfg.internal_spike_mode == "episode_max"
+        return state_size(self.n, core.nq, core.nv, cfg.version, spike_memory)
 
     def _observed_actions(self, b: int) -> np.ndarray | None:
         """Team ``b``'s previous clipped actions as ``carry_v2`` observes them (None in v1)."""
@@ -472,6 +483,7 @@ class CarryBatch:
             self._footstep_sum[b].copy(),
             self._footstep_count[b].copy(),
             self._last_action[b].copy(),
+            self._force_error_max[b].copy(),
         )
 
     def restore(self, b: int, snapshot: TeamSnapshot) -> np.ndarray:
@@ -491,6 +503,8 @@ class CarryBatch:
         self._footstep_count[b] = snapshot.footstep_count
         last_action = snapshot.last_action
         self._last_action[b] = 0.0 if last_action is None else last_action
+        running_max = snapshot.force_error_max
+        self._force_error_max[b] = 0.0 if running_max is None else running_max
         return observe(self.cores[b], self._roles[b], self._observed_actions(b))
 
     def close(self) -> None:

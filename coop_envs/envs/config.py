@@ -21,6 +21,7 @@ __all__ = [
     "HOLD_MODES",
     "OUT_OF_RANGE",
     "RENDER_MODES",
+    "SPIKE_MODES",
     "V2_ONLY",
     "VERSIONS",
     "EnvConfig",
@@ -31,6 +32,9 @@ ACTION_SIZE = 22  # per agent: 2 hands × 6D + (Δx, Δy, Δψ) + a 6D internal 
 HOLD_MODES = ("hold", "interpolate")
 OUT_OF_RANGE = ("clip", "error")
 RENDER_MODES = ("human", "rgb_array")
+SPIKE_MODES = ("step", "episode_max")
+"""How the ``internal_spike`` term counts spikes (:mod:`coop_envs.envs.rewards`): the worst of
+each decision step, or the rise of the episode's running maximum."""
 VERSIONS = (1, 2)
 """The environment versions: 1 is ``carry_v1``, 2 is ``carry_v2`` (module :mod:`coop_envs.carry_v2`
 says what changed)."""
@@ -148,6 +152,12 @@ class EnvConfig:
             1 (the default) sums the exceedances, which weighs a long spike like a high one;
             2 weighs the highest spikes most and so ranks policies much as the episode's peak
             does (docs/experiments/carry-v1-round-6.md);
+        internal_spike_mode: ``"step"`` (the default) charges each decision step its worst
+            spike; ``"episode_max"`` charges only the rise of the episode's running maximum
+            of the error, so that the term's sum over an episode is the spike penalty of the
+            episode's largest error, the quantity the F^I peak ranks policies by
+            (:mod:`coop_envs.envs.rewards`; ``state()`` of ``carry_v2`` then holds the running
+            maximum, the observation does not);
         internal_rate_scale: rate of the internal-force error that costs 1 [N/s].
         internal_moment_weight, internal_moment_deadband [N·m], internal_moment_scale [N·m]
             (version 2 only): the ``internal_moment`` term, the spike term's shape on the
@@ -231,6 +241,7 @@ class EnvConfig:
     internal_deadband: float = 20.0
     internal_scale: float = 50.0
     internal_spike_power: float = 1.0
+    internal_spike_mode: str = "step"
     internal_rate_scale: float = 2000.0
     internal_moment_weight: float = 1.0
     internal_moment_deadband: float = 10.0
@@ -398,6 +409,11 @@ class EnvConfig:
             raise EnvConfigError(
                 "internal_spike_power must be a finite number ≥ 1 (1: the exceedance, 2: its "
                 f"square), got {self.internal_spike_power!r}"
+            )
+        if self.internal_spike_mode not in SPIKE_MODES:
+            raise EnvConfigError(
+                f"internal_spike_mode must be one of {list(SPIKE_MODES)}, got "
+                f"{self.internal_spike_mode!r}"
             )
         if self.force_gain_bound >= 1.0:
             raise EnvConfigError(

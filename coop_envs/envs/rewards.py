@@ -26,6 +26,18 @@ term                   unscaled value                                           
 ``effort``             −mean(a_i²) (a_i the clipped action in [−1, 1]^22)              (individual)
 =====================  ==============================================================  ==========
 
+With ``internal_spike_mode="episode_max"`` the ``internal_spike`` term is instead the rise of
+the episode's running maximum: with M_l the largest e_f of label l in the episode's periods
+before this step (0 at its start, after the settle), M'_l = max(M_l, max_k e_f,l,k) and
+g(e) = ((e − deadband)⁺ / internal_scale)^p,
+
+    individual_i = −(max_{l own} g(M'_l) − max_{l own} g(M_l)),
+    team = −(max_l g(M'_l) − max_l g(M_l)),
+
+so that a step that sets no new maximum costs nothing and the term's sum over an episode is
+−g of the episode's largest error: the penalty ranks policies exactly as the episode's peak
+does, where the per-step mode charges every spike.
+
 (m_deadband, m_scale: ``internal_moment_deadband``, ``internal_moment_scale``.) The moment
 term exists because three of each agent's actions set m^I,des: without it ``carry_v1`` pays
 for what they do to the forces only. :func:`terms_of` gives a version's terms.
@@ -74,6 +86,8 @@ class RewardInput(NamedTuple):
     actions: np.ndarray  # (n, 22) clipped actions
     moment_error: np.ndarray | None = None  # (K, L) ‖m^I − m^I,des‖ of this step's periods
     # [N·m]; read by carry_v2 only
+    force_error_max: np.ndarray | None = None  # (L,) each label's largest ‖f^I − f^I,des‖ in
+    # the episode before this step [N]; read by internal_spike_mode "episode_max" only
 
 
 def tracking(error: float, scale: float) -> float:
@@ -125,9 +139,28 @@ def team_reward_terms(x: RewardInput, config, own_labels: np.ndarray) -> dict[st
     def mix(individual: np.ndarray, team: np.ndarray) -> np.ndarray:  # (k, n), (k,)
         return (1.0 - beta) * individual + beta * team[:, None]
 
-    spike = internal_spike(
-        x.force_error[:, 1:], c.internal_deadband, c.internal_scale, c.internal_spike_power
-    )  # (k, L)
+    if c.internal_spike_mode == "episode_max":
+        if x.force_error_max is None:
+            raise ValueError(
+                'internal_spike_mode "episode_max" needs RewardInput.force_error_max (L,) [N]'
+            )
+        before = np.asarray(x.force_error_max)[:, None]  # (k, 1, L)
+        after = np.maximum(before, x.force_error[:, 1:].max(axis=1, keepdims=True))
+        spike_after = internal_spike(
+            after, c.internal_deadband, c.internal_scale, c.internal_spike_power
+        )  # (k, L)
+        spike_before = internal_spike(
+            before, c.internal_deadband, c.internal_scale, c.internal_spike_power
+        )
+        individual_spike = spike_after[:, own_labels].min(axis=2) - spike_before[:, own_labels].min(
+            axis=2
+        )
+        team_spike = spike_after.min(axis=1) - spike_before.min(axis=1)
+    else:
+        spike = internal_spike(
+            x.force_error[:, 1:], c.internal_deadband, c.internal_scale, c.internal_spike_power
+        )  # (k, L)
+        individual_spike, team_spike = spike[:, own_labels].min(axis=2), spike.min(axis=1)
     rate = internal_rate(x.force_error, c.control_period, c.internal_rate_scale)  # (k, L)
     worst = np.nanmin(np.where(np.isfinite(x.margins), x.margins, np.inf), axis=1)  # (k, n)
     margin = np.where(
@@ -148,7 +181,7 @@ def team_reward_terms(x: RewardInput, config, own_labels: np.ndarray) -> dict[st
     track = [tracking(float(error), scale) for error in np.asarray(x.position_error).tolist()]
     unscaled = {
         "tracking": np.repeat(np.array(track)[:, None], n, axis=1),
-        "internal_spike": mix(spike[:, own_labels].min(axis=2), spike.min(axis=1)),
+        "internal_spike": mix(individual_spike, team_spike),
         "internal_rate": mix(rate[:, own_labels].min(axis=2), rate.min(axis=1)),
         "zmp_margin": mix(margin, margin.mean(axis=1)),
         "fall": mix(fell, fell.min(axis=1)),

@@ -69,6 +69,13 @@ name                          size         meaning
                                            ψ in {W}, ±1 foot; 0: none), committed first
 ============================  ===========  ==============================================
 
+and with ``internal_spike_mode="episode_max"``, last:
+
+============================  ===========  ==============================================
+``spike_maximum``             L            each label's largest ‖f^I − f^I,des‖ in the
+                                           episode so far [N] (the spike term's memory)
+============================  ===========  ==============================================
+
 Non-finite entries are 0.
 """
 
@@ -98,6 +105,8 @@ class StateExtras(NamedTuple):
     footstep_count: np.ndarray  # (n,) decisions in that sum
     force_error_last: np.ndarray | None  # (L,) the rate term's memory [N], None: none yet
     last_action: np.ndarray  # (n, 22) clipped unit actions
+    force_error_max: np.ndarray | None = None  # (L,) the running maximum of the spike term
+    # (internal_spike_mode "episode_max"; None: that mode is off)
 
 
 _ROBOT = (
@@ -114,11 +123,16 @@ _ROBOT = (
 )
 
 
-def state_structure(n_robots: int, nq: int, nv: int, version: int = 1) -> dict[str, slice]:
+def state_structure(
+    n_robots: int, nq: int, nv: int, version: int = 1, spike_memory: bool = False
+) -> dict[str, slice]:
     """Name → slice of the team's state vector of ``carry_v{version}`` (the tables in the
-    module docstring)."""
+    module docstring); ``spike_memory``: ``carry_v2`` with ``internal_spike_mode``
+    ``"episode_max"``, whose state ends with the spike term's running maximum."""
     if version not in (1, 2) or isinstance(version, bool):
         raise ValueError(f"version must be 1 (carry_v1) or 2 (carry_v2), got {version!r}")
+    if spike_memory and version != 2:
+        raise ValueError("only carry_v2's state holds the spike term's memory (version 2)")
     p = 2 * n_robots
     layout = [
         ("qpos", nq),
@@ -148,6 +162,8 @@ def state_structure(n_robots: int, nq: int, nv: int, version: int = 1) -> dict[s
                 (f"robot_{i}/footstep_count", 1),
                 (f"robot_{i}/plan", 4 * PLAN_STEPS),
             ]
+        if spike_memory:
+            layout.append(("spike_maximum", p - 1))
     structure, start = {}, 0
     for name, size in layout:
         structure[name] = slice(start, start + size)
@@ -155,9 +171,11 @@ def state_structure(n_robots: int, nq: int, nv: int, version: int = 1) -> dict[s
     return structure
 
 
-def state_size(n_robots: int, nq: int, nv: int, version: int = 1) -> int:
-    """Length of the team's state vector."""
-    return max(s.stop for s in state_structure(n_robots, nq, nv, version).values())
+def state_size(
+    n_robots: int, nq: int, nv: int, version: int = 1, spike_memory: bool = False
+) -> int:
+    """Length of the team's state vector (:func:`state_structure`'s arguments)."""
+    return max(s.stop for s in state_structure(n_robots, nq, nv, version, spike_memory).values())
 
 
 def team_state(
@@ -174,7 +192,12 @@ def team_state(
             "carry_v2's state needs the batch's StateExtras and carry_v1's takes none; got "
             f"version {version} with extras {'given' if extras is not None else 'None'}"
         )
-    structure = state_structure(n, core.nq, core.nv, version)
+    spike_memory = version >= 2 and core.config.internal_spike_mode == "episode_max"
+    if spike_memory and extras.force_error_max is None:
+        raise ValueError(
+            'internal_spike_mode "episode_max": the state needs StateExtras.force_error_max'
+        )
+    structure = state_structure(n, core.nq, core.nv, version, spike_memory)
     out = np.zeros(max(s.stop for s in structure.values()))
 
     def put(name, value):
@@ -252,6 +275,8 @@ def _put_extras(core, extras: StateExtras, put) -> None:
     if extras.force_error_last is not None:
         put("rate_memory", [*extras.force_error_last, 1.0])
     put("previous_action", extras.last_action)
+    if cfg.internal_spike_mode == "episode_max":
+        put("spike_maximum", extras.force_error_max)
     for i, walker in enumerate(core.team.walkers):
         key = f"robot_{i}/"
         put(key + "footstep_sum", extras.footstep_sum[i])
