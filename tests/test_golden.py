@@ -20,16 +20,14 @@ in the object pose, 7.3e-9 N in F^I, 1.4e-11 in ``qpos``, 7e-12 m in the margins
 the (float32) observations and 5.4e-11 relative in the metrics, over the whole 3 s. So a
 tolerance miss is a change of behaviour, not round-off.
 
-Four humanoids under leader_follower and position_only run only with ``COOP_ENVS_SLOW=1``
-(≈ 15 s each): their code paths are the two-humanoid cases', and four humanoids are covered
-by the symmetry type.
+Every case runs in the default test run, CI's included (≈ 2 CPU-minutes in all): a safety
+net that is opt-in is off where it matters.
 """
 
 from __future__ import annotations
 
 import functools
 import json
-import os
 
 import numpy as np
 import pytest
@@ -58,14 +56,7 @@ bit_for_bit = pytest.mark.skipif(
     f"{golden.library_versions()} (the tolerance tests still ran); re-record on the commit "
     "before a change with python -m tests.golden.record",
 )
-SLOW = pytest.mark.skipif(
-    os.environ.get("COOP_ENVS_SLOW") != "1", reason="slow (15–40 s): set COOP_ENVS_SLOW=1"
-)
-CORE_CASES = [
-    pytest.param(n, c, marks=[SLOW] if n == 4 and c != "symmetry" else [])
-    for n in golden.TEAMS
-    for c in golden.CONTROLLERS
-]
+CORE_CASES = [(n, c) for n in golden.TEAMS for c in golden.CONTROLLERS]
 
 
 @functools.cache
@@ -172,7 +163,6 @@ def test_metric_comparison_catches_a_one_percent_change():
     ]
 
 
-@SLOW
 def test_a_recorded_compare_run_is_reproduced():
     """Seed 0 of the recorded ``--compare`` table, two humanoids, straight, symmetry type, 20 s
     (``python -m tests.golden.tables`` re-runs them all)."""

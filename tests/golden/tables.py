@@ -14,7 +14,7 @@ within ±1 % (:mod:`tests.golden.metric_tree`; bit for bit is the aim, and the r
 it holds), never the wall-clock figures. ``--record`` writes the files anew (only on the
 commit before a change, and say so in the commit). Exit code 1 on any mismatch.
 
-``tests/test_golden.py`` re-runs one of these runs with ``COOP_ENVS_SLOW=1``; the whole set
+``tests/test_golden.py`` re-runs one of these runs in every test run; the whole set
 is ≈ 1 CPU-hour.
 """
 
