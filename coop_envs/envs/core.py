@@ -501,13 +501,9 @@ class CarryCore:
         prof["controller"] += own
         for o in outputs:
             timings = o.diagnostics.timings
-            prof["estimation"] += 1e-6 * timings.estimation
-            prof["planner"] += 1e-6 * timings.planner
-            prof["preview"] += 1e-6 * timings.preview
-            prof["ik"] += 1e-6 * timings.ik
-            prof["dynamics"] += 1e-6 * timings.dynamics
-            prof["feedback"] += 1e-6 * timings.feedback
-        for i, output in enumerate(outputs):  # per robot: cheaper than stacking them first
+            for name in ("estimation", "planner", "preview", "ik", "dynamics", "feedback"):
+                prof[name] += 1e-6 * getattr(timings, name)
+        for i, output in enumerate(outputs):
             index = self.scene.robots[i]
             data.ctrl[index.position_actuators] = output.q_des
             data.ctrl[index.velocity_actuators] = output.qdot_des
