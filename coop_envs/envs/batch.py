@@ -280,8 +280,13 @@ class CarryBatch:
         for q, b in enumerate(teams):  # the footstep residual: averaged since the last plan
             self._footstep_sum[b] += scaled[q, :, feet]
             self._footstep_count[b] += 1
-        # a team whose settle ended its episode reports it without stepping
-        records: list[list] = [[core.record] if _ended(core.record, cfg) else [] for core in cores]
+        # a team whose settle ended its episode reports it without stepping; reasons[q] is the
+        # episode end after team q's last record
+        reasons = [None if core.record is None else episode_end(core.record, cfg) for core in cores]
+        records: list[list] = [
+            [core.record] if reason is not None else []
+            for core, reason in zip(cores, reasons, strict=True)
+        ]
         live = [q for q in range(len(teams)) if not records[q]]
         for j in range(m):
             # every team's controller up to its robots' IK, all the IK problems solved at once,
@@ -307,6 +312,7 @@ class CarryBatch:
             ends = episode_ends(concluded, cfg)
             for q, record, end in zip(live, concluded, ends, strict=True):
                 records[q].append(record)
+                reasons[q] = end
                 if record.unstable is None:  # footsteps were planned: a new average begins
                     b = teams[q]
                     for i, walking in enumerate(record.diagnostics.walking):
@@ -336,16 +342,19 @@ class CarryBatch:
         out.observations[:] = observe(cores, self._roles[teams], observed)
         w1 = time.perf_counter()
         self._previous[teams] = scaled
-        self._outcomes(teams, records, actions, out)
+        self._outcomes(teams, records, reasons, actions, out)
         w2 = time.perf_counter()
         for core in cores:
             core.profile.totals["observation"] += (w1 - w0) / k
             core.profile.totals["reward"] += (w2 - w1) / k
         return out
 
-    def _outcomes(self, teams: list, records: list, actions: np.ndarray, out: BatchStep) -> None:
+    def _outcomes(
+        self, teams: list, records: list, reasons: list, actions: np.ndarray, out: BatchStep
+    ) -> None:
         """Reward terms and episode ends of ``teams`` into ``out`` (their observations are
-        there already): the internal-force errors of all their periods in one pass, each
+        there already; ``reasons[q]``: the episode end after team q's last record, as the step
+        found it): the internal-force errors of all their periods in one pass, each
         team's :class:`RewardInput`, the terms of all teams whose inputs have one shape in one
         :func:`team_reward_terms` call, then each team's row."""
         cfg = self.config
@@ -380,7 +389,7 @@ class CarryBatch:
                 out.terms[term][where] = terms[term]
             out.rewards[where] = sum(terms.values())
         for q, b in enumerate(teams):
-            self._end_of_step(q, b, records[q][-1], inputs[q].force_error[-1], out)
+            self._end_of_step(q, b, records[q][-1], reasons[q], inputs[q].force_error[-1], out)
 
     def _reward_input(
         self,
@@ -419,14 +428,16 @@ class CarryBatch:
             force_error_max=running_max,
         )
 
-    def _end_of_step(self, q: int, b: int, last, force_error: np.ndarray, out: BatchStep) -> None:
+    def _end_of_step(
+        self, q: int, b: int, last, reason: str | None, force_error: np.ndarray, out: BatchStep
+    ) -> None:
         """Row ``q`` of ``out`` for team ``b`` once its rewards are there: the episode's end
-        (a non-finite reward ends it and its terms count 0), the time, the last period's ZMP
-        margins and each robot's largest own-label force error (``force_error`` (L,))."""
+        (``reason``, that of its last record ``last``; a non-finite reward ends it and its
+        terms count 0), the time, the last period's ZMP margins and each robot's largest
+        own-label force error (``force_error`` (L,))."""
         cfg = self.config
         core = self.cores[b]
         self.cycles[b] += 1
-        reason = episode_end(last, cfg)
         if not np.all(np.isfinite(out.rewards[q])):
             if reason is None:
                 reason = "unstable: non-finite reward"
