@@ -103,6 +103,11 @@ def _peaks(results: list[dict]) -> list[float]:
     return peaks
 
 
+def _summary_with_iqm(results: list[dict]) -> dict:
+    """``baselines.evaluate.summary_row`` of some episodes, with the IQM of their peaks."""
+    return {**summary_row(results), "iqm_N": interquartile_mean(_peaks(results))}
+
+
 def _change(value: float, reference: float | None) -> float | None:
     return None if reference is None else 100.0 * (value / reference - 1.0)
 
@@ -122,14 +127,8 @@ def held_out_table(comparisons: list[dict], constant: dict | None = None, labels
     if constant is not None and constant["seeds"] != seeds:
         raise ValueError(f"the constant ran seeds {constant['seeds']}, the runs {seeds}")
     zero = comparisons[0]["runs"]["zero_residual"]
-    zero_row = {**summary_row(zero), "iqm_N": interquartile_mean(_peaks(zero))}
-    constant_row = None
-    if constant is not None:
-        constant_runs = constant["runs"]["residual"]
-        constant_row = {
-            **summary_row(constant_runs),
-            "iqm_N": interquartile_mean(_peaks(constant_runs)),
-        }
+    zero_row = _summary_with_iqm(zero)
+    constant_row = None if constant is None else _summary_with_iqm(constant["runs"]["residual"])
     rows = []
     for k, comparison in enumerate(comparisons):
         summary = summary_row(comparison["runs"]["residual"])
