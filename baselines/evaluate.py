@@ -5,8 +5,8 @@
     python -m baselines.evaluate --robots {2,4} \
         --controller {symmetry,leader_follower,position_only} --speed 0.1 --duration 20 \
         [--path straight | --path arc --radius R | --path waypoints --waypoints "x,y,ψ;…"] \
-        [--start-ramp T] [--sensor-faults datasheet] --seed S --json PATH [--plot DIR]
-        [--video PATH]
+        [--start-ramp T] [--sensor-faults datasheet] [--gait-phase in_phase] --seed S \
+        --json PATH [--plot DIR] [--video PATH]
     python -m baselines.evaluate --compare --robots 2 --seeds 0 1 2 --duration 20 --json PATH
         [--path …] [--table PATH]
 
@@ -17,6 +17,9 @@ the reference's speed smoothly over T seconds instead of a step (docs/design.md,
 start"). ``--sensor-faults NAME`` puts a preset of :class:`~coop_envs.envs.faults.SensorFaults`
 between the sensors and the controller (the metrics stay on the true sensors;
 docs/experiments/sensor-faults.md); the JSON records its sizes under ``sensor_faults``.
+``--gait-phase in_phase`` makes every robot of a symmetry-type (or position-only) team start
+walking with its stance on the object's +y side (``CarryConfig.gait_phase``; docs/design.md,
+"The team's gait phase").
 
 The scene is ``SceneConfig(n_robots=N)``: HRP-2-class humanoids facing each other across a box
 (two pairs side by side for four), welded at the grasp frames (firm grasp, §6.1), physics dt
@@ -63,7 +66,7 @@ from baselines.carry_plots import (
     plot_zmp_x,
 )
 from baselines.video import make_renderer, render_frame, write_video
-from coop_envs.controllers.carry import CONTROLLERS, CarryConfig
+from coop_envs.controllers.carry import CONTROLLERS, GAIT_PHASES, CarryConfig
 from coop_envs.cooperation.path import PATH_KINDS, PathError, make_path
 from coop_envs.envs.config import EnvConfig
 from coop_envs.envs.core import CarryCore
@@ -355,6 +358,11 @@ def main(argv: list[str] | None = None) -> int:
         choices=SENSOR_FAULT_PRESETS,
         help="a preset of sensor faults between the sensors and the controller",
     )
+    parser.add_argument(
+        "--gait-phase",
+        choices=GAIT_PHASES,
+        help="which foot each robot swings first (CarryConfig.gait_phase; default 'planner')",
+    )
     parser.add_argument("--duration", type=float, default=20.0, help="simulated time [s]")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds of --compare")
@@ -377,6 +385,8 @@ def main(argv: list[str] | None = None) -> int:
         "sensor_faults": args.sensor_faults,
         "robot": args.robot,
     }
+    if args.gait_phase is not None:
+        common["config"] = CarryConfig(gait_phase=args.gait_phase)
     try:
         make_path(args.path, args.speed, 0.0, args.radius, args.waypoints, args.start_ramp)
     except PathError as error:

@@ -14,6 +14,7 @@ from coop_envs.envs.core import CarryCore, robot_readings
 from coop_envs.sim import Scene, SceneConfig, SensorReadout
 from coop_envs.sim.scene import OBJECT_BODY
 from coop_envs.spatial import wrenches_to_point
+from coop_envs.walking.footsteps import SupportPhase
 
 
 @pytest.fixture(scope="module")
@@ -138,6 +139,36 @@ def test_config_validation_messages():
         CarryConfig(path="arc", footsteps="path")
     with pytest.raises(ValueError, match=r"planner_steps must be an integer ≥ 1, got 0"):
         CarryConfig(planner_steps=0)
+    with pytest.raises(
+        ValueError,
+        match=r"gait_phase must be one of \['planner', 'in_phase'\] or None \(the robot's own\), "
+        r"got 'trot'",
+    ):
+        CarryConfig(gait_phase="trot")
+    # None is the robot's own: the G1's teams step in phase, the generated robots' as planned
+    assert CarryConfig().gait_phase_for("g1") == "in_phase"
+    assert CarryConfig().gait_phase_for("hrp2_like") == "planner"
+    assert CarryConfig(gait_phase="planner").gait_phase_for("g1") == "planner"
+
+
+def test_in_phase_teams_start_walking_with_every_stance_foot_on_the_objects_plus_y_side():
+    """Four robots, two facing +x and two facing −x: with ``gait_phase="in_phase"`` each
+    robot's first single support stands on the foot on the object's +y side (the object's axes
+    are {W}'s at the start of a straight path). Under the planner's own choice, two of the four
+    stand on the −y side (measured at 7a0d784)."""
+    config = EnvConfig(n_robots=4, carry_config=CarryConfig(gait_phase="in_phase"))
+    core = CarryCore(config, duration=4.0)
+    core.reset(np.random.default_rng(0))
+    first_stance: dict[int, tuple] = {}
+    while len(first_stance) < 4 and core.time < 4.0:
+        record = core.control_step()
+        for i, walking in enumerate(record.diagnostics.walking):
+            if i not in first_stance and walking.phase != SupportPhase.DOUBLE:
+                feet = walking.feet_planned
+                first_stance[i] = (walking.stance_foot, feet[walking.stance_foot, 1], feet[:, 1])
+    assert len(first_stance) == 4, f"not every robot started to walk by 4 s: {first_stance}"
+    for i, (stance, stance_y, feet_y) in first_stance.items():
+        assert stance_y == feet_y.max(), f"robot {i} stands on {stance.name} at y {feet_y}"
 
 
 def test_references_turn_with_the_path_and_the_planner_previews_them():

@@ -27,7 +27,7 @@ from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.scene import Scene, SceneConfig
 from coop_envs.sim.sensors import SensorReading, SensorReadout
-from coop_envs.walking.footsteps import Foot, mean_heading
+from coop_envs.walking.footsteps import Foot, SupportPhase, mean_heading
 from coop_envs.walking.support import signed_distance, support_polygon
 
 
@@ -145,6 +145,15 @@ def test_command_messages():
         base_velocity=None, reference_pose=[1, 2, 0.1], hand_targets=(pose, None)
     )
     assert command.reference_pose.tolist() == [1.0, 2.0, 0.1]
+    with pytest.raises(ControllerConfigError) as err:
+        WalkingCommand(first_stance_side=[0.0, 0.0])
+    assert str(err.value) == (
+        "WalkingCommand.first_stance_side must be a non-zero (2,) direction in the ground "
+        "plane, got [0, 0]"
+    )
+    with pytest.raises(ValueError, match=r"first_stance_side"):
+        WalkingCommand(first_stance_side=[0.0, 1.0, 0.0])
+    assert WalkingCommand(first_stance_side=(0, 2)).first_stance_side.tolist() == [0.0, 2.0]
 
 
 def test_controller_rejects_bad_feet(humanoid):
@@ -253,6 +262,24 @@ def test_stands_with_margin(scene, humanoid):
     assert log["touchdowns"] == 0
     # the waist only moves as the CoM settles over the mid-point of the soles (≈ 1.3 cm back)
     assert np.linalg.norm(log["displacement"]) < 0.025
+
+
+def test_walking_free_the_first_stance_foot_follows_the_commanded_side(scene, humanoid):
+    """A straight start swings the right foot first; with ``first_stance_side`` toward −y the
+    stance is the right foot (further along −y), so the left one swings first."""
+
+    def first_stance(command_at):
+        log = _run(scene, humanoid, 2.5, command_at)
+        phases = [o.diagnostics.phase for o in log["outputs"]]
+        return next(SupportPhase(p) for p in phases if p != SupportPhase.DOUBLE)
+
+    def walk(side):
+        return lambda t: WalkingCommand(
+            base_velocity=(0.1 if t > 0.2 else 0.0, 0.0), first_stance_side=side
+        )
+
+    assert first_stance(walk(None)) == SupportPhase.LEFT
+    assert first_stance(walk((0.0, -1.0))) == SupportPhase.RIGHT
 
 
 def test_outputs_depend_on_the_sensor_readings_only(scene, humanoid):

@@ -11,6 +11,7 @@ from coop_envs.walking.footsteps import (
     Footstep,
     StepLimits,
     SupportPhase,
+    first_swing,
     footsteps_from_velocity,
     plan_segments,
     samples_in,
@@ -142,6 +143,26 @@ def test_turning_steps_from_velocity_respect_limits():
     assert across @ [np.cos(feet[0, 2]), np.sin(feet[0, 2])] == pytest.approx(0.0, abs=1e-12)
     spin = footsteps_from_velocity(FEET, 0.0, 5.0, 2, close=False)
     np.testing.assert_allclose([s.yaw for s in spin], [0.35, 0.7])  # clipped to max_yaw
+
+
+def test_first_swing_puts_the_stance_foot_further_along_the_side():
+    side = np.array([0.0, 1.0])
+    facing_plus_x = np.array([[0.0, -0.1, 0.0], [0.0, 0.1, 0.0]])  # right foot at −y
+    facing_minus_x = np.array([[0.0, 0.1, np.pi], [0.0, -0.1, np.pi]])  # right foot at +y
+    # the stance foot is the one on the +y side: the other swings
+    assert first_swing(facing_plus_x, side) is Foot.RIGHT
+    assert first_swing(facing_minus_x, side) is Foot.LEFT
+    assert first_swing(facing_plus_x, -3.0 * side) is Foot.LEFT  # any length, either sign
+    # a robot rotated by 30°: the projection, not the y coordinate, decides
+    yaw = np.deg2rad(30.0)
+    lateral = np.array([-np.sin(yaw), np.cos(yaw)])
+    feet = np.array([[*(-0.1 * lateral), yaw], [*(0.1 * lateral), yaw]])
+    assert first_swing(feet, lateral) is Foot.RIGHT
+    assert first_swing(feet, -lateral) is Foot.LEFT
+    # no side, or feet level along it (a robot facing along it): no choice
+    assert first_swing(facing_plus_x, None) is None
+    facing_plus_y = np.array([[0.1, 0.0, np.pi / 2], [-0.1, 0.004, np.pi / 2]])
+    assert first_swing(facing_plus_y, side) is None
 
 
 def test_wrap_angle():

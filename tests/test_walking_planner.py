@@ -108,6 +108,21 @@ def test_first_foot_and_lookahead():
     assert [s.foot for s in steps] == [Foot.RIGHT]  # the look-ahead stops once converged
 
 
+def test_a_given_first_swing_replaces_the_smaller_error_rule_only_when_starting():
+    planner = FootstepPlanner(PlannerConfig(lookahead=3))
+    # stepping left the left foot opens by the error rule; a given first swing overrides it
+    steps = planner.plan(FEET, [0.0, 0.2, 0.0], walking=False, first_swing=Foot.RIGHT)
+    assert [s.foot for s in steps][:2] == [Foot.RIGHT, Foot.LEFT]
+    for given in Foot:
+        steps = planner.plan(FEET, [0.6, 0.0, 0.0], walking=False, first_swing=given)
+        assert steps[0].foot is given
+    # walking, the foot after the last swing swings whatever is given
+    steps = planner.plan(
+        FEET, [0.6, 0.0, 0.0], walking=True, last_swing=Foot.LEFT, first_swing=Foot.LEFT
+    )
+    assert steps[0].foot is Foot.RIGHT
+
+
 def test_config_validation():
     with pytest.raises(ValueError, match=re.escape("stop thresholds must not exceed the start")):
         PlannerConfig(stop_position=0.1, start_position=0.05)

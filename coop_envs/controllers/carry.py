@@ -62,7 +62,7 @@ from coop_envs.cooperation import InternalWrenchBasis, team_basis
 from coop_envs.cooperation.path import PATH_KINDS, make_path
 from coop_envs.robot.ik import Pose
 from coop_envs.robot.model import HumanoidModel
-from coop_envs.robot.registry import team_law_parameters
+from coop_envs.robot.registry import team_gait_phase, team_law_parameters
 from coop_envs.spatial import GRAVITY, so3_exp
 from coop_envs.walking.footsteps import mean_heading, wrap_angle
 from coop_envs.walking.planner import reference_pose_from_hands, reference_poses_from_hands
@@ -70,6 +70,7 @@ from coop_envs.walking.planner import reference_pose_from_hands, reference_poses
 __all__ = [
     "CONTROLLERS",
     "FOUR_ROBOT_LABEL_GAIN_SCALE",
+    "GAIT_PHASES",
     "CarryConfig",
     "CarryController",
     "CarryDiagnostics",
@@ -83,6 +84,8 @@ __all__ = [
 ]
 
 CONTROLLERS = ("symmetry", "position_only", "leader_follower")
+GAIT_PHASES = ("planner", "in_phase")
+"""The values of :attr:`CarryConfig.gait_phase`."""
 
 FOUR_ROBOT_LABEL_GAIN_SCALE = {
     label: (1.0, 3.0 if label == "(AB)(CD)" else 4.0, 1.0, 1.0, 1.0, 1.0)
@@ -229,6 +232,22 @@ class CarryConfig:
             moves: each restart from standing waits for the preview horizon again.
         max_step: the longest step forward or backward a carrying robot plans [m]: with the
             CoM at the carry height, a 0.25 m step straightens both knees onto their limit.
+        gait_phase: how the symmetry-type robots (and position-only's) pick the foot that
+            swings first when they start to walk (:data:`GAIT_PHASES`):
+
+            * ``"planner"``: each robot's planner picks it (§6.4.1: the foot whose first step
+              leaves the smaller error; on a straight start the two differ by a few 1e-4 of
+              the thresholds, so the team's phase pattern is the draw of the reference's
+              round-off);
+            * ``"in_phase"``: every robot's first stance foot is the one on the object's +y
+              side, so all of them shift their weight the same way at the same time and their
+              sideways sway moves the object with them instead of squeezing it between them
+              (docs/design.md, "The team's gait phase");
+            * None (default): the robot's own (:meth:`gait_phase_for`): ``"in_phase"`` for
+              the G1, ``"planner"`` for the generated robots, where it was measured to change
+              nothing that matters.
+
+            Leader–follower robots walk on their own and keep their planner's choice.
     """
 
     controller: str = "symmetry"
@@ -252,6 +271,7 @@ class CarryConfig:
     stop_position: float = 1e-3
     stop_yaw: float = 1e-3
     max_step: float = 0.15
+    gait_phase: str | None = None
 
     def __post_init__(self) -> None:
         if self.controller not in CONTROLLERS:
@@ -264,6 +284,11 @@ class CarryConfig:
             object.__setattr__(self, "symmetry", _symmetry_changes(self.symmetry))
         if self.footsteps not in ("path", "planner"):
             raise ValueError(f"footsteps must be 'path' or 'planner', got {self.footsteps!r}")
+        if self.gait_phase is not None and self.gait_phase not in GAIT_PHASES:
+            raise ValueError(
+                f"gait_phase must be one of {list(GAIT_PHASES)} or None (the robot's own), "
+                f"got {self.gait_phase!r}"
+            )
         if not (math.isfinite(self.start_time) and self.start_time >= 0.0):
             raise ValueError(f"start_time must be ≥ 0 s, got {self.start_time}")
         for name in ("step_gain", "step_damping", "feet_gain"):
@@ -288,6 +313,11 @@ class CarryConfig:
         if self.walking is not None:
             return self.walking
         return WalkingControllerConfig.for_robot(robot, posture_weight=0.0)
+
+    def gait_phase_for(self, robot: str = "hrp2_like") -> str:
+        """How a team of humanoids ``robot`` picks each first swing foot: :attr:`gait_phase`
+        when given, else the robot's own (:func:`~coop_envs.robot.registry.team_gait_phase`)."""
+        return self.gait_phase if self.gait_phase is not None else team_gait_phase(robot)
 
     def symmetry_for(self, n_robots: int, robot: str = "hrp2_like") -> SymmetryConfig:
         """The symmetry-type law's configuration for a team of ``n_robots`` humanoids ``robot``:
@@ -492,8 +522,11 @@ class CarryController:
         config: CarryConfig | None = None,
     ) -> None:
         config = CarryConfig() if config is None else config
-        # the robots' walking configuration resolved for this team's robot
-        self.config = replace(config, walking=config.walking_for(model.robot.name))
+        # the robots' walking configuration and gait phase resolved for this team's robot
+        robot = model.robot.name
+        self.config = replace(
+            config, walking=config.walking_for(robot), gait_phase=config.gait_phase_for(robot)
+        )
         cfg = self.config
         feet = as_finite_array(feet_poses, (None, 2, 3), "feet_poses")
         n = feet.shape[0]
@@ -766,6 +799,8 @@ class CarryController:
             inverse_now = None
             if self.config.footsteps != "path" and self.config.planner_prediction:
                 inverse_now = _planar_inverse(self._object_planar(t_next))
+            # the object's +y axis in the ground plane: the side of every first stance foot
+            stance_side = rot_des[:2, 1] if self.config.gait_phase == "in_phase" else None
             commands = []
             for i in range(self.n):
                 right, left = 2 * i, 2 * i + 1
@@ -795,6 +830,7 @@ class CarryController:
                         ),
                     ),
                     hand_wrenches=env_on_hands[right : left + 1],
+                    first_stance_side=stance_side,
                 )
                 commands.append(command)
             outputs = yield from _walk(self.walkers, readings, commands)

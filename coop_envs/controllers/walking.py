@@ -89,6 +89,7 @@ from coop_envs.walking.footsteps import (
     Foot,
     StepLimits,
     SupportPhase,
+    first_swing,
     footsteps_from_velocity,
     mean_heading,
 )
@@ -315,6 +316,13 @@ class WalkingCommand:
             each); None holds a hand relative to the waist.
         hand_wrenches: optional (2, 6) wrenches ``[f; m]`` the environment exerts on the right and
             left hand at the grasp frames, {W} axes [N, N·m], for the torque feed-forward.
+        first_stance_side: optional (2,) direction in the ground plane of {W}: when the robot
+            starts to walk, its first stance foot is the one further along it, and the other
+            foot swings first. A team gives every robot the same direction so that all of them
+            shift their weight the same way at the same time (``CarryConfig.gait_phase``).
+            None: the footstep planner's own choice (the foot whose first step leaves the
+            smaller error) or, walking free, the unicycle's (the left foot for a left turn).
+            Feet less than 1 cm apart along it leave the choice to the planner as well.
     """
 
     base_velocity: tuple[float, float] | None = (0.0, 0.0)
@@ -322,6 +330,7 @@ class WalkingCommand:
     reference_ahead: Callable[[float], np.ndarray] | None = None
     hand_targets: tuple[Pose | None, Pose | None] | None = None
     hand_wrenches: np.ndarray | None = None
+    first_stance_side: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if (self.base_velocity is None) == (self.reference_pose is None):
@@ -356,6 +365,14 @@ class WalkingCommand:
         if self.hand_wrenches is not None:
             wrenches = as_finite_array(self.hand_wrenches, (2, 6), "hand_wrenches").copy()
             object.__setattr__(self, "hand_wrenches", wrenches)
+        if self.first_stance_side is not None:
+            side = as_finite_array(self.first_stance_side, (2,), "first_stance_side").copy()
+            if not np.any(side):
+                raise ControllerConfigError(
+                    "WalkingCommand.first_stance_side must be a non-zero (2,) direction in the "
+                    "ground plane, got [0, 0]"
+                )
+            object.__setattr__(self, "first_stance_side", side)
 
 
 class ControllerTimings(NamedTuple):
@@ -980,16 +997,21 @@ class WalkingController:
         if command.reference_pose is not None:
             if touchdown or not gait.walking:
                 ahead = command.reference_ahead
+                feet = gait.committed_feet_poses()
+                last = gait.committed_last_swing
                 steps = self._planner.plan(
-                    gait.committed_feet_poses(),
+                    feet,
                     command.reference_pose,
                     gait.walking,
-                    gait.committed_last_swing,
+                    last,
                     reference_ahead=ahead,
                     lead_time=(
                         0.0
                         if ahead is None
                         else gait.time_to_new_swing(self.planner_config.double_support)
+                    ),
+                    first_swing=(
+                        None if last is not None else first_swing(feet, command.first_stance_side)
                     ),
                 )
                 if steps or gait.walking:
@@ -1001,7 +1023,7 @@ class WalkingController:
         if moving and (touchdown or not gait.walking or not self._velocity_walking):
             last = gait.committed_last_swing
             feet = gait.committed_feet_poses()
-            first = None
+            first = first_swing(feet, command.first_stance_side)
             if last is not None:
                 # the walking frame sits beside the last footprint (not at the mid-point of the
                 # staggered feet, which lags half a step): restart the unicycle from there

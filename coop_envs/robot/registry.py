@@ -37,6 +37,7 @@ __all__ = [
     "mujoco_spec",
     "pinocchio_model",
     "robot_spec",
+    "team_gait_phase",
     "team_law_parameters",
     "walking_parameters",
 ]
@@ -162,6 +163,16 @@ def walking_parameters(name: str) -> dict[str, float]:
     if _check(name) in _GENERATED:
         return {}
     return dict(g1.WALKING)
+
+
+def team_gait_phase(name: str) -> str:
+    """How teams of robot ``name`` pick each robot's first swing foot, one of
+    :data:`~coop_envs.controllers.carry.GAIT_PHASES`
+    (:meth:`CarryConfig.gait_phase_for <coop_envs.controllers.carry.CarryConfig.gait_phase_for>`):
+    ``"planner"`` for the generated robots, the G1 folder's ``TEAM_GAIT_PHASE``."""
+    if _check(name) in _GENERATED:
+        return "planner"
+    return g1.TEAM_GAIT_PHASE
 
 
 def team_law_parameters(name: str) -> dict:

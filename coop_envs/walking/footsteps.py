@@ -30,6 +30,7 @@ __all__ = [
     "StepLimits",
     "SupportPhase",
     "ZmpReference",
+    "first_swing",
     "footsteps_from_velocity",
     "mean_heading",
     "plan_segments",
@@ -78,6 +79,32 @@ def planar_rotation(yaw: float) -> np.ndarray:
     """The (2, 2) rotation of ``yaw`` [rad]."""
     c, s = np.cos(yaw), np.sin(yaw)
     return np.array([[c, -s], [s, c]])
+
+
+FIRST_STANCE_TIE = 0.01
+"""[m] feet closer than this along a stance side direction leave the first swing to the
+planner (:func:`first_swing`)."""
+
+
+def first_swing(feet_poses, stance_side) -> Foot | None:
+    """The foot that swings first so that the first stance foot is the one further along
+    ``stance_side``: (2,) a direction in the ground plane of {W}, or None (returns None).
+
+    Also None when the sole centres of ``feet_poses`` ((2, 3), right and left) lie within
+    :data:`FIRST_STANCE_TIE` of each other along the direction, e.g. a robot facing along it:
+    no foot is further that way, and the caller's own rule decides.
+
+    A team that gives every robot the same direction makes them all shift their weight onto the
+    same side of the ground at the same time, whatever their headings (docs/design.md, "The
+    team's gait phase").
+    """
+    if stance_side is None:
+        return None
+    side = np.asarray(stance_side, dtype=float)
+    along = feet_poses[:, :2] @ (side / np.hypot(side[0], side[1]))
+    if abs(along[Foot.RIGHT] - along[Foot.LEFT]) < FIRST_STANCE_TIE:
+        return None
+    return Foot.RIGHT if along[Foot.RIGHT] < along[Foot.LEFT] else Foot.LEFT
 
 
 def samples_in(duration: float, period: float, name: str) -> int:

@@ -208,6 +208,7 @@ class FootstepPlanner:
         last_swing: Foot | None = None,
         reference_ahead=None,
         lead_time: float = 0.0,
+        first_swing: Foot | None = None,
     ) -> list[Footstep]:
         """The next footsteps to append to the gait; empty to stand (or stop).
 
@@ -232,6 +233,9 @@ class FootstepPlanner:
             lead_time: time from now until the first footstep's swing begins [s] (e.g.
                 :meth:`~coop_envs.walking.gait.WalkingPatternGenerator.time_to_new_swing`);
                 used with ``reference_ahead`` only.
+            first_swing: starting (``last_swing`` None), the foot to swing first instead of
+                the one that leaves the smaller error (e.g. a team's gait phase,
+                :func:`~coop_envs.walking.footsteps.first_swing`); ignored while walking.
 
         Returns:
             Up to ``lookahead`` footsteps, alternating feet, each within the step limits; the
@@ -247,7 +251,9 @@ class FootstepPlanner:
             references = [reference_ahead(first + j * period) for j in range(cfg.lookahead + 1)]
         if not self.should_step(feet, references[0], walking):
             return []
-        if last_swing is None:
+        if last_swing is None and first_swing is not None:
+            foot = Foot(first_swing)
+        elif last_swing is None:
             desired = self.desired_feet(references[0])
             scores = []
             for candidate in Foot:

@@ -91,6 +91,7 @@ __all__ = [
     "SOLE_SITES",
     "SOLE_SIZE",
     "STAND_POSTURE",
+    "TEAM_GAIT_PHASE",
     "TEAM_LAW",
     "URDF_SUBPATH",
     "VELOCITY_LIMITS",
@@ -371,3 +372,11 @@ TEAM_LAW = {
     "wrench_filter": 0.05,
     "label_gain_scale": {},
 }
+
+# How G1 teams pick each robot's first swing foot (CarryConfig.gait_phase): every first stance
+# foot on the object's +y side, so that the robots sway sideways together. With the planner's
+# own choice four G1s start in a mixed pattern (two robots on each side) whose sway squeezes the
+# object between the pairs: seeds 0-4, straight, 20 s, 1 s ramp, the symmetry type's F^I peak
+# 18.9, 18.5, 17.5, 16.9, 19.8 N with the planner's choice against 15.7, 15.4, 14.6, 15.6,
+# 16.7 N in phase (docs/g1.md, "The team's gait phase").
+TEAM_GAIT_PHASE = "in_phase"
