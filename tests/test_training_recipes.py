@@ -62,3 +62,25 @@ def test_the_four_humanoid_recipe_is_force_x_with_its_runs_overrides():
     assert recipe == command
     assert recipe["env_kwargs"]["version"] == 2
     EnvConfig(**recipe["env_kwargs"], n_robots=4)  # a valid environment
+
+
+# the two-humanoid runs V2M0-V2M2 on carry_v2 (docs/experiments/carry-v2-two-humanoids.md): the
+# overrides of their command on ppo_force_x.yaml
+EPISODE_MAX_OVERRIDES = [
+    "env_kwargs.internal_spike_mode=episode_max",
+    "env_kwargs.internal_deadband=8",
+    "env_kwargs.internal_scale=1",
+    "env_kwargs.internal_spike_weight=2",
+]
+
+
+def test_the_episode_max_recipe_is_force_x_with_its_runs_overrides():
+    path = DEFAULT_CONFIG.parent / "ppo_force_x_episode_max.yaml"
+    recipe = load_config(path, "carry_v2")
+    command = load_config(
+        DEFAULT_CONFIG.parent / "ppo_force_x.yaml", "carry_v2", EPISODE_MAX_OVERRIDES
+    )
+    assert recipe == command
+    assert recipe["env_kwargs"]["version"] == 2
+    assert recipe["env_kwargs"]["internal_spike_mode"] == "episode_max"
+    EnvConfig(**recipe["env_kwargs"])  # a valid environment
