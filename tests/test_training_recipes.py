@@ -53,14 +53,16 @@ FOUR_FORCE_GAIN_OVERRIDES = [
 ]
 
 
-def test_the_four_humanoid_recipe_is_force_x_with_its_runs_overrides():
-    path = DEFAULT_CONFIG.parent / "ppo_four_force_gain.yaml"
-    recipe = load_config(path, "carry_v2")
-    command = load_config(
-        DEFAULT_CONFIG.parent / "ppo_force_x.yaml", "carry_v2", FOUR_FORCE_GAIN_OVERRIDES
-    )
-    assert recipe == command
+def _v2_recipe_on_force_x(name: str, overrides: list[str]) -> dict:
+    """The carry_v2 entry of ``name``, checked to be ppo_force_x.yaml's with ``overrides``."""
+    recipe = load_config(DEFAULT_CONFIG.parent / name, "carry_v2")
+    assert recipe == load_config(DEFAULT_CONFIG.parent / "ppo_force_x.yaml", "carry_v2", overrides)
     assert recipe["env_kwargs"]["version"] == 2
+    return recipe
+
+
+def test_the_four_humanoid_recipe_is_force_x_with_its_runs_overrides():
+    recipe = _v2_recipe_on_force_x("ppo_four_force_gain.yaml", FOUR_FORCE_GAIN_OVERRIDES)
     EnvConfig(**recipe["env_kwargs"], n_robots=4)  # a valid environment
 
 
@@ -75,12 +77,6 @@ EPISODE_MAX_OVERRIDES = [
 
 
 def test_the_episode_max_recipe_is_force_x_with_its_runs_overrides():
-    path = DEFAULT_CONFIG.parent / "ppo_force_x_episode_max.yaml"
-    recipe = load_config(path, "carry_v2")
-    command = load_config(
-        DEFAULT_CONFIG.parent / "ppo_force_x.yaml", "carry_v2", EPISODE_MAX_OVERRIDES
-    )
-    assert recipe == command
-    assert recipe["env_kwargs"]["version"] == 2
+    recipe = _v2_recipe_on_force_x("ppo_force_x_episode_max.yaml", EPISODE_MAX_OVERRIDES)
     assert recipe["env_kwargs"]["internal_spike_mode"] == "episode_max"
     EnvConfig(**recipe["env_kwargs"])  # a valid environment
