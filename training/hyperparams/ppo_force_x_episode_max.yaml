@@ -2,8 +2,9 @@
 # the spike term on the episode's maximum. PPO on the internal-force setpoint along x, from an
 # 8 N prior. Held out (seeds 1000–1009, 60 000 agent steps, final model.zip), F^I peak mean
 # against the analytic controller's 20.0 N and the best constant's (7 N) 11.6 N: training
-# seed 0 10.7 N (−46.3 % / −7.8 %), seed 1 9.3 N (−53.7 % / −20.5 %); issue 30 asks
-# ≥ 60 % / ≥ 25 % of the whole action space.
+# seed 0 10.7 N (−46.3 % / −7.8 %), seed 1 9.3 N (−53.7 % / −20.5 %), seed 2 10.4 N
+# (−47.7 % / −10.2 %), IQM 10.22 N [9.13, 10.70]; issue 30 asks ≥ 60 % / ≥ 25 % of the whole
+# action space. With four humanoids the same term ended 10 % above its constant (run F4M0).
 #   python -m training.train --env carry_v2 --robots 2 --timesteps 60000 --seed 0 \
 #       --config training/hyperparams/ppo_force_x_episode_max.yaml --out runs/force_x_episode_max
 # SB3 only (the RLlib backend has no action_components or action_prior). Every key is
