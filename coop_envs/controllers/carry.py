@@ -564,7 +564,7 @@ class CarryController:
         self.hand_rotations0 = rotations.copy()
         sticks, rho = grasp_sticks(positions, rotations, self.object_position0, object_rotation)
         symmetry = replace(
-            cfg.symmetry_for(n, model.robot.name),
+            cfg.symmetry_for(n, robot),
             force_control=cfg.controller == "symmetry",
             period=self.period,
         )

@@ -1023,8 +1023,9 @@ class WalkingController:
         if moving and (touchdown or not gait.walking or not self._velocity_walking):
             last = gait.committed_last_swing
             feet = gait.committed_feet_poses()
-            first = first_swing(feet, command.first_stance_side)
-            if last is not None:
+            if last is None:
+                first = first_swing(feet, command.first_stance_side)
+            else:
                 # the walking frame sits beside the last footprint (not at the mid-point of the
                 # staggered feet, which lags half a step): restart the unicycle from there
                 first = Foot(last).other

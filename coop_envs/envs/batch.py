@@ -42,7 +42,7 @@ from coop_envs.envs.observations import (
     planned_roles,
 )
 from coop_envs.envs.rewards import RewardInput, team_reward_terms, terms_of
-from coop_envs.envs.state import StateExtras, state_size, team_state
+from coop_envs.envs.state import StateExtras, holds_spike_memory, state_size, team_state
 from coop_envs.envs.termination import episode_end, episode_ends
 from coop_envs.robot.model import HumanoidModel
 from coop_envs.sim.physics import BatchPhysics
@@ -467,7 +467,7 @@ class CarryBatch:
             self._footstep_count[b],
             None if last is None else last[0],
             self._last_action[b],
-            self._force_error_max[b] if self.config.internal_spike_mode == "episode_max" else None,
+            self._force_error_max[b] if holds_spike_memory(self.config) else None,
         )
         return team_state(self.cores[b], self._previous[b], extras)
 
@@ -475,8 +475,7 @@ class CarryBatch:
     def state_size(self) -> int:
         core = self.cores[0]
         cfg = self.config
-        spike_memory = cfg.version >= 2 and cfg.internal_spike_mode == "episode_max"
-        return state_size(self.n, core.nq, core.nv, cfg.version, spike_memory)
+        return state_size(self.n, core.nq, core.nv, cfg.version, holds_spike_memory(cfg))
 
     def _observed_actions(self, b: int) -> np.ndarray | None:
         """Team ``b``'s previous clipped actions as ``carry_v2`` observes them (None in v1)."""

@@ -90,7 +90,14 @@ from coop_envs.envs.config import ACTION_SIZE
 from coop_envs.envs.observations import footstep_features, timing_features
 from coop_envs.spatial import so3_log, so3_log_many
 
-__all__ = ["PLAN_STEPS", "StateExtras", "state_size", "state_structure", "team_state"]
+__all__ = [
+    "PLAN_STEPS",
+    "StateExtras",
+    "holds_spike_memory",
+    "state_size",
+    "state_structure",
+    "team_state",
+]
 
 PLAN_STEPS = 4
 """The footsteps after the next one that ``carry_v2``'s state lists (the planner looks
@@ -121,6 +128,13 @@ _ROBOT = (
     ("com_velocity", 3),
     ("leg_corrections", 12),
 )
+
+
+def holds_spike_memory(config) -> bool:
+    """Whether a team's state under ``config`` (an ``EnvConfig``) ends with the spike term's
+    running maximum (``spike_maximum``): ``carry_v2`` with ``internal_spike_mode``
+    ``"episode_max"``."""
+    return config.version >= 2 and config.internal_spike_mode == "episode_max"
 
 
 def state_structure(
@@ -192,7 +206,7 @@ def team_state(
             "carry_v2's state needs the batch's StateExtras and carry_v1's takes none; got "
             f"version {version} with extras {'given' if extras is not None else 'None'}"
         )
-    spike_memory = version >= 2 and core.config.internal_spike_mode == "episode_max"
+    spike_memory = holds_spike_memory(core.config)
     if spike_memory and extras.force_error_max is None:
         raise ValueError(
             'internal_spike_mode "episode_max": the state needs StateExtras.force_error_max'
@@ -275,7 +289,7 @@ def _put_extras(core, extras: StateExtras, put) -> None:
     if extras.force_error_last is not None:
         put("rate_memory", [*extras.force_error_last, 1.0])
     put("previous_action", extras.last_action)
-    if cfg.internal_spike_mode == "episode_max":
+    if holds_spike_memory(cfg):
         put("spike_maximum", extras.force_error_max)
     for i, walker in enumerate(core.team.walkers):
         key = f"robot_{i}/"
