@@ -269,3 +269,75 @@ def test_planned_ahead_is_what_the_generator_then_does():
         gait.planned_ahead([0, 1])
     with pytest.raises(ValueError, match="integers"):
         gait.planned_ahead([0.5])
+
+
+def _walking_gait(steps: int = 4) -> WalkingPatternGenerator:
+    gait = WalkingPatternGenerator(FEET, com_position=(0.0, 0.0))
+    gait.set_footsteps(footsteps_from_velocity(FEET, 0.2, 0.0, steps, close=True))
+    return gait
+
+
+def _until_swing(gait: WalkingPatternGenerator, left: int) -> tuple[Footstep, int]:
+    """Step until the swing under way has ``left`` samples to go."""
+    for _ in range(4000):
+        swing = gait.swing_in_progress()
+        if swing is not None and swing[1] == left:
+            return swing
+        gait.step()
+    raise AssertionError("no swing reached")
+
+
+def test_a_landing_left_in_place_reproduces_the_plan():
+    moved, kept = _walking_gait(), _walking_gait()
+    step, _ = _until_swing(moved, 60)
+    _until_swing(kept, 60)
+    moved.move_landing(step.x, step.y)
+    a, b = record(moved, 900), record(kept, 900)
+    for name in a:
+        if isinstance(a[name], np.ndarray):
+            np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+        else:
+            assert a[name] == b[name], name
+
+
+def test_moving_the_landing_keeps_the_foot_continuous_and_replans_after_it():
+    gait = _walking_gait()
+    step, left = _until_swing(gait, 60)
+    before = gait.feet_poses()
+    delta = np.array([0.03, 0.04])
+    gait.move_landing(step.x + delta[0], step.y + delta[1])
+    assert gait.swing_in_progress()[0].pose[:2] == pytest.approx(step.pose[:2] + delta)
+    positions, velocities, accelerations, zmp, touchdown = [], [], [], [], []
+    for _ in range(left + 40):
+        sample = gait.step()
+        positions.append(sample.feet_position[step.foot].copy())
+        velocities.append(sample.feet_velocity[step.foot].copy())
+        accelerations.append(sample.feet_acceleration[step.foot].copy())
+        zmp.append(sample.zmp_reference.copy())
+        touchdown.append(sample.touchdown)
+    positions = np.array(positions)
+    # the touch-down time is unchanged, at the new footprint, at rest
+    assert touchdown.index(True) == left - 1
+    np.testing.assert_allclose(positions[left - 1, :2], step.pose[:2] + delta, atol=1e-12)
+    np.testing.assert_allclose(velocities[left - 1], 0.0, atol=1e-9)
+    # continuous from the sample before the move: the first step is a swing step's size
+    assert np.linalg.norm(positions[0, :2] - before[step.foot, :2]) < 0.01
+    # the velocity is what the positions do (finite differences), the blend included
+    fd = np.diff(positions[:left, :2], axis=0) / T
+    mid = 0.5 * (np.array(velocities)[1:left, :2] + np.array(velocities)[: left - 1, :2])
+    np.testing.assert_allclose(fd, mid, atol=2e-3)
+    # after the touch-down the double support's ZMP reference ramps to the moved foot
+    np.testing.assert_allclose(zmp[left + 19], step.pose[:2] + delta, atol=1e-9)
+    later = gait.feet_poses()[step.foot]
+    np.testing.assert_allclose(later[:2], step.pose[:2] + delta, atol=1e-12)
+
+
+def test_move_landing_needs_a_swing_and_a_finite_point():
+    gait = WalkingPatternGenerator(FEET, com_position=(0.0, 0.0))
+    assert gait.swing_in_progress() is None
+    with pytest.raises(RuntimeError, match="swing under way"):
+        gait.move_landing(0.0, 0.0)
+    gait = _walking_gait()
+    _until_swing(gait, 30)
+    with pytest.raises(ValueError, match="finite"):
+        gait.move_landing(float("nan"), 0.0)

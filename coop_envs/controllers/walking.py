@@ -102,6 +102,7 @@ from coop_envs.walking.gait import (
 )
 from coop_envs.walking.planner import FootstepPlanner, PlannerConfig
 from coop_envs.walking.preview import PreviewConfig
+from coop_envs.walking.step_adjustment import touchdown_dcm_error
 from coop_envs.walking.support import SoleGeometry, support_polygon
 from coop_envs.walking.swing import SwingConfig
 
@@ -129,6 +130,7 @@ __all__ = [
 _SOLES = tuple(C.SOLE_SITES[s] for s in C.SIDES)  # right, left
 _ANKLE_FT = tuple(C.ANKLE_FT_SITES[s] for s in C.SIDES)
 _NQ_ROOT, _NV_ROOT = 7, 6
+_SATURATED_ZMP = 1e-4  # [m]: a desired ZMP moved this far by the clip is saturated
 # components of a sole-frame twist [v; ω] the swing levelling corrects: height, roll, pitch
 _LEVELLED_COMPONENTS = np.array([False, False, True, True, True, False])
 
@@ -199,6 +201,19 @@ class WalkingControllerConfig:
         swing_levelling_release: after touch-down the correction reached at the last swing
             sample is held and returns to zero with this time constant [s], while the foot
             takes the load.
+        step_adjustment: whether the swing foot's landing moves in the air when the DCM
+            feedback's desired ZMP is clipped at the support polygon's edge and the DCM is
+            beyond it (:mod:`coop_envs.walking.step_adjustment`): each such period the landing
+            moves by
+            ``step_adjustment_gain`` times the DCM error predicted at the touch-down, within
+            the step limits. False (the default) keeps the planner's footsteps, as the chapter
+            does.
+        step_adjustment_gain: the fraction g of the predicted error added per period (an
+            integral action whose time constant is period / g).
+        step_adjustment_cutoff: no adjustment when less than this time is left in the swing
+            [s]: the foot could not follow.
+        step_adjustment_deadband: a predicted touch-down error below this is left to the
+            ankle [m].
     """
 
     period: float = 0.005
@@ -226,6 +241,10 @@ class WalkingControllerConfig:
     swing_levelling: bool = True
     swing_levelling_ramp: float = 0.2
     swing_levelling_release: float = 0.2
+    step_adjustment: bool = False
+    step_adjustment_gain: float = 0.2
+    step_adjustment_cutoff: float = 0.15
+    step_adjustment_deadband: float = 0.005
     planner: PlannerConfig | None = field(default=None)
 
     @classmethod
@@ -252,11 +271,18 @@ class WalkingControllerConfig:
             "contact_fraction",
             "swing_levelling_ramp",
             "swing_levelling_release",
+            "step_adjustment_cutoff",
         ):
             _positive(owner, name, getattr(self, name))
-        if not isinstance(self.swing_levelling, bool):
+        for name in ("swing_levelling", "step_adjustment"):
+            if not isinstance(getattr(self, name), bool):
+                raise ControllerConfigError(
+                    f"{owner}.{name} must be a bool, got {getattr(self, name)!r}"
+                )
+        if not 0.0 < self.step_adjustment_gain <= 1.0:
             raise ControllerConfigError(
-                f"{owner}.swing_levelling must be a bool, got {self.swing_levelling!r}"
+                f"{owner}.step_adjustment_gain must be in (0, 1] (the fraction of the predicted "
+                f"touch-down error added per period), got {self.step_adjustment_gain}"
             )
         if self.swing_levelling_ramp >= self.single_support:
             raise ControllerConfigError(
@@ -268,7 +294,7 @@ class WalkingControllerConfig:
             raise ControllerConfigError(
                 f"{owner}.posture must be 'half_sitting' or 'initial', got {self.posture!r}"
             )
-        for name in ("posture_weight", "dcm_gain", "zmp_margin"):
+        for name in ("posture_weight", "dcm_gain", "zmp_margin", "step_adjustment_deadband"):
             _positive(owner, name, getattr(self, name), allow_zero=True)
         for name in ("preview_horizon", "ik_iterations", "velocity_steps"):
             value = getattr(self, name)
@@ -547,7 +573,20 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
         for w, r in zip(walkers, requests, strict=True)
     ]
     normals, supports = stack_halfplanes([w._halfplanes for w in walkers])
+    zmp_free = zmp
     zmp = clip_into_polygons(zmp, normals, supports, np.array([c.zmp_margin for c in configs]))
+    adjusting = [
+        i for i in range(count) if configs[i].step_adjustment and samples[i].swing_foot is not None
+    ]
+    if adjusting:
+        _adjust_landings(
+            [walkers[i] for i in adjusting],
+            [requests[i] for i in adjusting],
+            dcm_error[adjusting],
+            zmp_free[adjusting],
+            zmp[adjusting],
+            omega[adjusting],
+        )
     feet = np.array([r.feet_plan for r in requests])
     stance = np.array([r.stance for r in requests])
     alpha, cop = load_shares(zmp, feet[:, :, :2], stance)
@@ -644,6 +683,43 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
             )
         )
     return answers
+
+
+def _adjust_landings(walkers, requests, dcm_error, zmp_free, zmp, omega) -> None:
+    """The step adjustment of the swinging robots whose configuration enables it
+    (:mod:`coop_envs.walking.step_adjustment`): where the DCM feedback's desired ZMP was
+    clipped, the landing moves by the gain times the DCM error predicted at the touch-down,
+    clipped to the step limits around the planned stance sole. It acts on the plan from the
+    next period on."""
+    swings = [w._gait.swing_in_progress() for w in walkers]
+    time_left = np.array(
+        [
+            np.inf if s is None else s[1] * w.config.period
+            for w, s in zip(walkers, swings, strict=True)
+        ]
+    )
+    clipped = np.any(np.abs(zmp_free - zmp) > _SATURATED_ZMP, axis=1)
+    model_zmp = np.array([r.sample.zmp_model for r in requests])
+    needed = touchdown_dcm_error(
+        dcm_error, zmp - model_zmp, omega, np.where(np.isfinite(time_left), time_left, 0.0)
+    )
+    beyond = dcm_error - (zmp - model_zmp)  # the DCM error the saturated ZMP cannot take
+    diverging = np.sum(beyond * dcm_error, axis=1) > 0.0
+    for i, walker in enumerate(walkers):
+        cfg = walker.config
+        if swings[i] is None or not (clipped[i] and diverging[i]):
+            continue
+        if time_left[i] < cfg.step_adjustment_cutoff:
+            continue
+        if np.hypot(*needed[i]) < cfg.step_adjustment_deadband:
+            continue
+        step = swings[i][0]
+        stance = requests[i].feet_plan[int(step.foot.other)]
+        target = step.pose
+        target[:2] += cfg.step_adjustment_gain * needed[i]
+        limits = walker.limits
+        landing = limits.to_world(stance, limits.clip(limits.to_stance(stance, target), step.foot))
+        walker._gait.move_landing(landing[0], landing[1])
 
 
 def _swing_jacobians(walkers, samples, rows) -> np.ndarray:

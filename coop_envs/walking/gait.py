@@ -28,6 +28,7 @@ Because of the commitment, the robot reacts to a new reference about one preview
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -36,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from coop_envs._validation import as_finite_array
+from coop_envs.quintic import quintic
 from coop_envs.walking.footsteps import (
     Foot,
     Footstep,
@@ -413,6 +415,83 @@ class WalkingPatternGenerator:
         for kind, seg, step in entries:
             self._entries.append(_Entry(kind, seg, step, sample, sample + seg.samples))
             sample += seg.samples
+
+    def swing_in_progress(self) -> tuple[Footstep, int] | None:
+        """The footstep of the swing under way and the samples after the current one up to and
+        including its touch-down sample (≥ 1), or None when no swing has samples left (double
+        support, standing, or the touch-down sample itself)."""
+        index = self._swing_under_way()
+        if index is None:
+            return None
+        entry = self._entries[index]
+        return entry.footstep, entry.end - 1 - self._k
+
+    def _swing_under_way(self) -> int | None:
+        """The index in the entries of the swing with samples left after the current one."""
+        for index, entry in enumerate(self._entries):
+            if entry.kind == "swing" and entry.first <= self._k < entry.end - 1:
+                return index
+        return None
+
+    def move_landing(self, x: float, y: float) -> None:
+        """Move the landing point of the swing under way to ``(x, y)`` in {W} [m], keeping its
+        heading and its touch-down time: a step adjustment while the foot is in the air.
+
+        The swing foot's remaining samples (after the current one) get the displacement blended
+        in by the minimum-jerk profile (:func:`coop_envs.quintic.quintic`) over the time left, so
+        its position, velocity and acceleration stay continuous at the current sample and
+        reach the new landing at rest. Everything planned after the touch-down is planned again
+        from the new footprint with the same footsteps (:func:`plan_segments`): the double
+        support's ZMP ramp to the moved foot and, after the last footstep, the final transfer to
+        the feet's new mid-point. So the ZMP reference inside the preview window changes: this
+        is the one exception to the commitment of :meth:`set_footsteps`, and a footstep left
+        where it was reproduces the plan exactly. Raises ``RuntimeError`` when no swing is under
+        way (:meth:`swing_in_progress`).
+        """
+        found = self._swing_under_way()
+        if found is None:
+            raise RuntimeError(
+                "move_landing needs a swing under way with samples left (see swing_in_progress)"
+            )
+        entry = self._entries[found]
+        step = entry.footstep
+        target = np.array([float(x), float(y)])
+        if not np.all(np.isfinite(target)):
+            raise ValueError(f"the landing point must be finite, got ({x}, {y})")
+        delta = target - (step.x, step.y)
+        samples = entry.end - 1 - self._k
+        duration = samples * self._period
+        tau = np.arange(1, samples + 1) / samples
+        profile, rate, curvature = quintic(tau)
+        rate /= duration
+        curvature /= duration**2
+        rows = slice(self._k + 1 - self._plan_start, entry.end - self._plan_start)
+        foot = int(step.foot)
+        plan = self._plan
+        plan.position[rows, foot, :2] += profile[:, None] * delta
+        plan.velocity[rows, foot, :2] += rate[:, None] * delta
+        plan.acceleration[rows, foot, :2] += curvature[:, None] * delta
+        moved = dataclasses.replace(step, x=target[0], y=target[1])
+        segment = entry.segment._replace(swing_end=moved.pose)
+        kept = [*self._entries[:found], entry._replace(segment=segment, footstep=moved)]
+        rest = self._entries[found + 1 :]
+        feet, zmp, stance = self._state_at(entry.end - 1)
+        footsteps = [e.footstep for e in rest if e.kind == "swing"]
+        entries: list[tuple[str, Segment, Footstep | None]] = []
+        cfg = self.config
+        if footsteps:
+            segments = plan_segments(
+                feet, footsteps, self._period, zmp, None, cfg.final_double_support
+            )
+            kinds = ["ramp", "swing"] * len(footsteps) + ["final"]
+            for kind, seg in zip(kinds, segments, strict=True):
+                entries.append((kind, seg, None if kind == "final" else footsteps[seg.step_index]))
+        elif rest:  # the final double support, now to the new mid-point
+            n = samples_in(cfg.final_double_support, self._period, "final_double_support")
+            middle = 0.5 * (feet[0, :2] + feet[1, :2])
+            final = Segment(SupportPhase.DOUBLE, n, zmp, middle, stance, None, None, None, -1)
+            entries.append(("final", final, None))
+        self._rebuild(entry.end, kept, entries, feet)
 
     def append_footsteps(self, footsteps: Sequence[Footstep]) -> None:
         """Add footsteps after those already planned."""
