@@ -9,6 +9,7 @@ import json
 import os
 import pickle
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -175,8 +176,9 @@ def test_damaged_checkpoints_are_refused_with_the_file_named(run, tmp_path):
         main(["--resume", str(damaged)])
 
 
-def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_path):
-    out = tmp_path / "per_agent"
+def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    out = Path("per_agent")  # relative, as the docs' commands write it (pyarrow refused it once)
     threads = torch.get_num_threads()
     assert main(_argv(out, 40, 0, "--policies", "per_agent", "--set", "eval_episodes=0")) == 0
     assert torch.get_num_threads() == threads  # the learner's threads (1) are this run's only

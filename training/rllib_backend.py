@@ -344,7 +344,9 @@ def _save(algo, path: Path, state: dict) -> Path:
     when complete (a kill while writing leaves only ``.NAME.partial``)."""
     temporary = path.with_name(f".{path.name}.partial")
     shutil.rmtree(temporary, ignore_errors=True)
-    algo.save_to_path(str(temporary))
+    # absolute: RLlib hands the path to pyarrow, which takes a relative one for a URI without
+    # a scheme and refuses it (``--out runs/NAME`` failed at the first save)
+    algo.save_to_path(str(temporary.resolve()))
     with (temporary / STATE).open("wb") as f:
         pickle.dump(state, f)
     files = sorted(p for p in temporary.rglob("*") if p.is_file())
@@ -442,7 +444,7 @@ class RllibPolicy:
     def from_checkpoint(cls, path: str | Path, agents: list[str]) -> RllibPolicy:
         from ray.rllib.core.rl_module.rl_module import RLModule
 
-        path = Path(path)
+        path = Path(path).resolve()  # absolute, as for _save
         verify_checkpoint(path)
         root = path / "learner_group" / "learner" / "rl_module"
         module_ids = sorted(p.name for p in root.iterdir() if p.is_dir())
@@ -664,7 +666,7 @@ class _Driver:
 def _restore(algo, checkpoint: Path, saved: dict) -> None:
     """The checkpoint's algorithm state into ``algo``, then the driver's generators."""
     try:
-        algo.restore_from_path(str(checkpoint))
+        algo.restore_from_path(str(Path(checkpoint).resolve()))
     except Exception as error:  # RLlib raises many kinds; the files were verified
         raise CheckpointError(
             f"checkpoint {checkpoint} does not restore into this run's algorithm "
