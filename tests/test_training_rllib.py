@@ -43,6 +43,7 @@ from training.rllib_env import StateObservationEnv, sizes  # noqa: E402
 from training.rllib_module import ResidualPPOModule  # noqa: E402
 from training.train import (  # noqa: E402
     DEFAULT_CONFIG,
+    ENV_VERSIONS,
     TrainArgs,
     TrainConfigError,
     evaluation_row,
@@ -189,12 +190,16 @@ def test_one_module_per_agent_trains_in_process_and_evaluates(local_ray, tmp_pat
     assert act(np.zeros((2, 153), dtype=np.float32)).shape == (2, 22)
 
 
-def test_the_configuration_builds_no_environment(monkeypatch):
-    # the RLlib start-up builds carry_v1 once, in training.train's check of env_kwargs: the
-    # module's input size comes from n_robots alone
-    entry = load_config(DEFAULT_CONFIG, "carry_v1")
-    env_kwargs = {**entry["env_kwargs"], "n_robots": 2}
+@pytest.mark.parametrize("env", ["carry_v1", "carry_v2"])
+def test_the_configuration_builds_no_environment(monkeypatch, env):
+    # the RLlib start-up builds the env once, in training.train's check of env_kwargs: the
+    # module's input size comes from the robot count, the version and the robot alone. Under
+    # carry_v2 (174 entries, not 153) a size from the robot count alone had the policy read
+    # v1's share of the observation and the central critic the rest of it before the state
+    entry = load_config(DEFAULT_CONFIG, env)
+    env_kwargs = {**entry["env_kwargs"], "n_robots": 2, "version": ENV_VERSIONS[env]}
     n_obs, _ = sizes(env_kwargs)
+    assert n_obs == (153 if env == "carry_v1" else 174)
 
     def refuse(self, **kwargs):
         raise AssertionError("ppo_config built an environment")

@@ -258,6 +258,7 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
     from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
+    from coop_envs.envs.config import EnvConfig
     from coop_envs.envs.observations import observation_size
     from training.rllib_env import CRITIC_ENVS
     from training.rllib_module import ResidualPPOModule
@@ -285,9 +286,11 @@ def ppo_config(entry: dict, env_kwargs: dict, section: dict, seed: int, num_envs
         module_ids, mapping = ["shared"], _to_shared
     else:
         module_ids, mapping = agents, _to_own
-    # an agent's observation size depends on n_robots alone: no environment is built here
-    # (training.train has built one to check env_kwargs; the env runners build their own)
-    obs_size = observation_size(n_robots)
+    # an agent's observation size depends on the robot count, the env's version and the robot
+    # alone: no environment is built here (training.train has built one to check env_kwargs;
+    # the env runners build their own)
+    cfg = EnvConfig.from_kwargs(**env_kwargs)
+    obs_size = observation_size(cfg.n_robots, cfg.version, cfg.robot)
     model_config = _model_config(ppo, entry["zero_init_action"], section["critic"], obs_size)
     spec = MultiRLModuleSpec(
         rl_module_specs={
