@@ -341,3 +341,24 @@ def test_move_landing_needs_a_swing_and_a_finite_point():
     _until_swing(gait, 30)
     with pytest.raises(ValueError, match="finite"):
         gait.move_landing(float("nan"), 0.0)
+
+
+def test_moving_the_last_landing_moves_the_final_transfer_to_the_new_mid_point():
+    gait = _walking_gait(steps=2)
+
+    def in_last_swing() -> bool:
+        swing = gait.swing_in_progress()
+        last = not gait.pending_footsteps and len(gait.committed_footsteps) == 1
+        return swing is not None and last and swing[1] == 50  # 50 samples to go
+
+    while not in_last_swing():
+        gait.step()
+    step, left = gait.swing_in_progress()
+    gait.move_landing(step.x + 0.02, step.y - 0.01)
+    log = record(gait, left + 200)
+    feet = gait.feet_poses()
+    np.testing.assert_allclose(
+        feet[step.foot, :2], step.pose[:2] + np.array([0.02, -0.01]), atol=1e-12
+    )
+    np.testing.assert_allclose(log["zmp_reference"][-1], feet[:, :2].mean(axis=0), atol=1e-12)
+    assert not gait.walking
