@@ -204,10 +204,9 @@ class WalkingControllerConfig:
         step_adjustment: whether the swing foot's landing moves in the air when the DCM
             feedback's desired ZMP is clipped at the support polygon's edge and the DCM is
             beyond it (:mod:`coop_envs.walking.step_adjustment`): each such period the landing
-            moves by
-            ``step_adjustment_gain`` times the DCM error predicted at the touch-down, within
-            the step limits. False (the default) keeps the planner's footsteps, as the chapter
-            does.
+            moves by ``step_adjustment_gain`` times the DCM error predicted at the touch-down,
+            within the step limits. False (the default) keeps the planner's footsteps, as the
+            chapter does.
         step_adjustment_gain: the fraction g of the predicted error added per period (an
             integral action whose time constant is period / g).
         step_adjustment_cutoff: no adjustment when less than this time is left in the swing
@@ -688,9 +687,9 @@ def servo_commands(requests: list[ServoRequest]) -> list[ServoAnswer]:
 def _adjust_landings(walkers, requests, dcm_error, zmp_free, zmp, omega) -> None:
     """The step adjustment of the swinging robots whose configuration enables it
     (:mod:`coop_envs.walking.step_adjustment`): where the DCM feedback's desired ZMP was
-    clipped, the landing moves by the gain times the DCM error predicted at the touch-down,
-    clipped to the step limits around the planned stance sole. It acts on the plan from the
-    next period on."""
+    clipped and the DCM error lies beyond it, the landing moves by the gain times the DCM error
+    predicted at the touch-down, clipped to the step limits around the planned stance sole. It
+    acts on the plan from the next period on."""
     swings = [w._gait.swing_in_progress() for w in walkers]
     time_left = np.array(
         [
