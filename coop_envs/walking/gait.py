@@ -23,7 +23,9 @@ the control loop reads::
         gait.set_footsteps(steps)
 
 Because of the commitment, the robot reacts to a new reference about one preview horizon
-(two steps) later; a caller can pass the planner a reference predicted that far ahead.
+(two steps) later; a caller can pass the planner a reference predicted that far ahead. The one
+change inside the window is :meth:`WalkingPatternGenerator.move_landing`, the swing under way
+landing elsewhere (a step adjustment, :mod:`coop_envs.walking.step_adjustment`).
 """
 
 from __future__ import annotations
