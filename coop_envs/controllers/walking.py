@@ -691,17 +691,12 @@ def _adjust_landings(walkers, requests, dcm_error, zmp_free, zmp, omega) -> None
     predicted at the touch-down, clipped to the step limits around the planned stance sole. It
     acts on the plan from the next period on."""
     swings = [w._gait.swing_in_progress() for w in walkers]
-    time_left = np.array(
-        [
-            np.inf if s is None else s[1] * w.config.period
-            for w, s in zip(walkers, swings, strict=True)
-        ]
+    time_left = np.array(  # 0 where no swing has samples left (skipped below)
+        [0.0 if s is None else s[1] * w.config.period for w, s in zip(walkers, swings, strict=True)]
     )
     clipped = np.any(np.abs(zmp_free - zmp) > _SATURATED_ZMP, axis=1)
     model_zmp = np.array([r.sample.zmp_model for r in requests])
-    needed = touchdown_dcm_error(
-        dcm_error, zmp - model_zmp, omega, np.where(np.isfinite(time_left), time_left, 0.0)
-    )
+    needed = touchdown_dcm_error(dcm_error, zmp - model_zmp, omega, time_left)
     beyond = dcm_error - (zmp - model_zmp)  # the DCM error the saturated ZMP cannot take
     diverging = np.sum(beyond * dcm_error, axis=1) > 0.0
     for i, walker in enumerate(walkers):

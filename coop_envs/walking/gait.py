@@ -344,12 +344,7 @@ class WalkingPatternGenerator:
         entries: list[tuple[str, Segment, Footstep | None]] = []
         if footsteps:
             first_ds = cfg.start_double_support if last_kind in ("hold", "stand", "final") else None
-            segments = plan_segments(
-                feet, footsteps, period, zmp, first_ds, cfg.final_double_support
-            )
-            kinds = ["ramp", "swing"] * len(footsteps) + ["final"]
-            for kind, seg in zip(kinds, segments, strict=True):
-                entries.append((kind, seg, None if kind == "final" else footsteps[seg.step_index]))
+            entries = self._step_entries(feet, footsteps, zmp, first_ds)
             if last_kind in ("stand", "final"):
                 n = samples_in(cfg.start_delay, period, "start_delay")
                 hold = Segment(SupportPhase.DOUBLE, n, zmp, zmp, stance, None, None, None, -1)
@@ -357,9 +352,7 @@ class WalkingPatternGenerator:
         elif last_kind == "swing":
             if [e.kind for e in rest] == ["final"]:
                 return  # already stopping after the committed steps
-            n = samples_in(cfg.final_double_support, period, "final_double_support")
-            final = Segment(SupportPhase.DOUBLE, n, zmp, middle, stance, None, None, None, -1)
-            entries.append(("final", final, None))
+            entries.append(self._final_entry(zmp, middle, stance))
         elif not rest:
             return
         self._rebuild(keep_until, kept, entries, feet)
@@ -480,20 +473,34 @@ class WalkingPatternGenerator:
         feet, zmp, stance = self._state_at(entry.end - 1)
         footsteps = [e.footstep for e in rest if e.kind == "swing"]
         entries: list[tuple[str, Segment, Footstep | None]] = []
-        cfg = self.config
         if footsteps:
-            segments = plan_segments(
-                feet, footsteps, self._period, zmp, None, cfg.final_double_support
-            )
-            kinds = ["ramp", "swing"] * len(footsteps) + ["final"]
-            for kind, seg in zip(kinds, segments, strict=True):
-                entries.append((kind, seg, None if kind == "final" else footsteps[seg.step_index]))
+            entries = self._step_entries(feet, footsteps, zmp, None)
         elif rest:  # the final double support, now to the new mid-point
-            n = samples_in(cfg.final_double_support, self._period, "final_double_support")
-            middle = 0.5 * (feet[0, :2] + feet[1, :2])
-            final = Segment(SupportPhase.DOUBLE, n, zmp, middle, stance, None, None, None, -1)
-            entries.append(("final", final, None))
+            entries.append(self._final_entry(zmp, 0.5 * (feet[0, :2] + feet[1, :2]), stance))
         self._rebuild(entry.end, kept, entries, feet)
+
+    def _step_entries(self, feet, footsteps, zmp, first_double_support) -> list:
+        """The ``(kind, segment, footstep)`` entries of ``footsteps`` from ``feet`` and ``zmp``:
+        a ramp and a swing per footstep, then the final double support."""
+        segments = plan_segments(
+            feet,
+            footsteps,
+            self._period,
+            zmp,
+            first_double_support,
+            self.config.final_double_support,
+        )
+        kinds = ["ramp", "swing"] * len(footsteps) + ["final"]
+        return [
+            (kind, seg, None if kind == "final" else footsteps[seg.step_index])
+            for kind, seg in zip(kinds, segments, strict=True)
+        ]
+
+    def _final_entry(self, zmp, middle, stance: Foot) -> tuple:
+        """The entry of a final double support that takes the ZMP from ``zmp`` to ``middle``."""
+        n = samples_in(self.config.final_double_support, self._period, "final_double_support")
+        final = Segment(SupportPhase.DOUBLE, n, zmp, middle, stance, None, None, None, -1)
+        return ("final", final, None)
 
     def append_footsteps(self, footsteps: Sequence[Footstep]) -> None:
         """Add footsteps after those already planned."""
